@@ -21,15 +21,20 @@
 #include "fiber_checks.h"
 #include "fiber_math.h"
 
+#include <algorithm>
 #include <array>
+#include <climits>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
 using namespace FiberMath;
 
-enum { COMM_FORCES, COMM_MOVE, COMM_JTYPE, COMM_VEC };
+enum { COMM_JTYPE, COMM_VEC };
+// per slot of the gather: tag, x, quat, f, torque, hl, radius, frozen, joint type
+static constexpr int NSEG = 18;
 // passes of Newton and stick/slip updates in one implicit contact step
 static constexpr int MAXPASS = 20;
 // each pass (a Newton step) solves its linear system to this fraction of its starting
@@ -49,8 +54,8 @@ static constexpr int VA[3] = {0, 0, 1}, VB[3] = {1, 2, 2};
 FixFiberStokes::FixFiberStokes(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), eta(0.0), a_over_l(1.0), implicit(1), order(2), gravity_flag(0), drho(0.0),
     frozen_bit(0), hl_index(-1), nmax(0), move(nullptr), jtype(nullptr),
-    comm_mode(COMM_FORCES), nwork(0), contact_implicit(0), cg_maxiter(500), cg_iterations(0), cg_tol(1e-6),
-    cpair(nullptr), kry{}, commvec(nullptr)
+    comm_mode(COMM_VEC), nwork(0), contact_implicit(0), cg_maxiter(500), cg_iterations(0), cg_tol(1e-6),
+    gather(world), cpair(nullptr), kry{}, commvec(nullptr)
 {
   if (narg < 4)
     error->all(FLERR, "fix fiber/stokes: expected 'fix ID group fiber/stokes eta0 [keyword value ...]'");
@@ -130,8 +135,8 @@ FixFiberStokes::FixFiberStokes(LAMMPS *lmp, int narg, char **arg) :
   }
 
   time_integrate = 1;
-  comm_forward = 7;
-  comm_reverse = 12;
+  comm_forward = 6;
+  comm_reverse = 6;
   for (int k = 0; k < 6; k++) stress_local[k] = 0.0;
 }
 
@@ -270,26 +275,20 @@ void FixFiberStokes::check_ghost_cutoff()
     error->all(FLERR, "fix fiber/stokes: segments need radius b > 0 and hydrodynamic semi-axis "
                "a > b (prolate): a = semiaxis*hl with 'drag segment', semiaxis*L/2 of the fiber with "
                "'drag fiber'; check the data file's diameters and half-lengths");
-  double lmax = 0.0;
-  tagint mmax = 0;
-  for (size_t m = 1; m < n; m++)
-    if (alllen[m] > lmax) lmax = alllen[m], mmax = m;
-  // on several ranks each fiber must be whole on the rank that solves it: ghosts out
-  // to the longest fiber, after its segments moved by up to a skin each way; one rank
-  // assembles its fibers from owned atoms and needs only the joints' partners
+  // the fibers are gathered on their solving ranks (plan_gather), so ghosts are needed only
+  // for the joints' partners: bonded centres at most 2 hl_max (and a joint's round-off)
+  // apart, after each moved by up to a skin
   double hlmax = 0.0, allhl;
   for (int i = 0; i < atom->nlocal; i++) hlmax = std::max(hlmax, hl[i]);
   MPI_Allreduce(&hlmax, &allhl, 1, MPI_DOUBLE, MPI_MAX, world);
-  const double need = (comm->nprocs > 1 ? 1.05 * lmax : 2.1 * allhl) + 2.0 * neighbor->skin;
+  const double need = 2.1 * allhl + 2.0 * neighbor->skin;
   if (comm->cutghostuser < need && comm->get_comm_cutoff() < need) {
     if (update->setupflag)
-      error->all(FLERR, "fix fiber/stokes: fiber {} of length {} is longer than the ghost cutoff {}: "
-                 "each fiber must be whole on the rank that solves it; use 'comm_modify cutoff {}' "
-                 "or larger", mmax, lmax, comm->get_comm_cutoff(), need);
+      error->all(FLERR, "fix fiber/stokes: segments of half-length up to {} need a ghost cutoff of {} for "
+                 "the partners of their joints, more than {}; use 'comm_modify cutoff {}' or larger",
+                 allhl, need, comm->get_comm_cutoff(), need);
     comm->cutghostuser = need;
-    if (comm->me == 0)
-      utils::logmesg(lmp, "fix fiber/stokes: ghost cutoff {:.6g} ({})\n", need,
-                     comm->nprocs > 1 ? "the longest fiber whole on the rank that solves it" : "the joints' partners");
+    if (comm->me == 0) utils::logmesg(lmp, "fix fiber/stokes: ghost cutoff {:.6g} (the joints' partners)\n", need);
   }
 }
 
@@ -463,27 +462,25 @@ void FixFiberStokes::check_joints_closed()
 {
   double **x = atom->x, **dv = atom->dvector;
   const double *hl = atom->dvector[hl_index], *radius = atom->radius;
+  // each joint on the rank owning its first segment, with the ghost of the next
   for (int i = 0; i < atom->nlocal; i++) {
-    const tagint m = atom->molecule[i];
-    if (!(atom->mask[i] & groupbit) || atom->tag[i] != mol_first[m]) continue;
-    int prev = i;
-    double rprev[3] = {x[i][0], x[i][1], x[i][2]}, r[3];
-    for (int k = 1; k < mol_count[m]; k++) {
-      const int j = atom->map(mol_first[m] + k);
-      if (j < 0) break;    // check_ghost_cutoff has refused fibers longer than the ghost cutoff
-      unwrap_next(prev, rprev, j, r);
-      const double qa[4] = {dv[qprop[0]][prev], dv[qprop[1]][prev], dv[qprop[2]][prev], dv[qprop[3]][prev]};
-      const double qb[4] = {dv[qprop[0]][j], dv[qprop[1]][j], dv[qprop[2]][j], dv[qprop[3]][j]};
-      const double gap = FiberChecks::joint_gap(rprev, qa, hl[prev], r, qb, hl[j]);
-      if (!FiberChecks::joint_closed(gap, radius[prev], radius[j]))
-        error->one(FLERR, "fix fiber/stokes: joint {}-{} of fiber {} is open by {:.3g} (more than {} of "
-                   "the smaller radius {:.3g}) at step {}: the head x + hl p of each segment must be "
-                   "the tail x - hl p of the next; correct the positions or orientations in the data "
-                   "file", mol_first[m] + k - 1, mol_first[m] + k, m, gap, FiberChecks::JOINT_TOLERANCE,
-                   std::min(radius[prev], radius[j]), update->ntimestep);
-      prev = j;
-      for (int c = 0; c < 3; c++) rprev[c] = r[c];
-    }
+    const tagint m = atom->molecule[i], t = atom->tag[i];
+    if (!(atom->mask[i] & groupbit) || t - mol_first[m] + 1 >= mol_count[m]) continue;
+    const int j = atom->map(t + 1);
+    if (j < 0)
+      error->one(FLERR, "fix fiber/stokes: segment {} of fiber {}, next to atom {} in the chain, is missing on "
+                 "this rank; increase 'comm_modify cutoff'", t + 1, m, t);
+    double r[3];
+    unwrap_next(x[i], x[i], x[j], r);
+    const double qa[4] = {dv[qprop[0]][i], dv[qprop[1]][i], dv[qprop[2]][i], dv[qprop[3]][i]};
+    const double qb[4] = {dv[qprop[0]][j], dv[qprop[1]][j], dv[qprop[2]][j], dv[qprop[3]][j]};
+    const double gap = FiberChecks::joint_gap(x[i], qa, hl[i], r, qb, hl[j]);
+    if (!FiberChecks::joint_closed(gap, radius[i], radius[j]))
+      error->one(FLERR, "fix fiber/stokes: joint {}-{} of fiber {} is open by {:.3g} (more than {} of "
+                 "the smaller radius {:.3g}) at step {}: the head x + hl p of each segment must be "
+                 "the tail x - hl p of the next; correct the positions or orientations in the data "
+                 "file", t, t + 1, m, gap, FiberChecks::JOINT_TOLERANCE, std::min(radius[i], radius[j]),
+                 update->ntimestep);
   }
 }
 
@@ -557,7 +554,12 @@ void FixFiberStokes::check_motion()
 
 void FixFiberStokes::body_force(int i, double fb[3]) const
 {
-  const double b = atom->radius[i], vol = 2.0 * MathConst::MY_PI * b * b * atom->dvector[hl_index][i];
+  body_force(atom->radius[i], atom->dvector[hl_index][i], fb);
+}
+
+void FixFiberStokes::body_force(double b, double hl, double fb[3]) const
+{
+  const double vol = 2.0 * MathConst::MY_PI * b * b * hl;
   for (int c = 0; c < 3; c++) fb[c] = gravity_flag ? drho * vol * gravity[c] : 0.0;
 }
 
@@ -585,17 +587,20 @@ void FixFiberStokes::initial_integrate(int)
 void FixFiberStokes::final_integrate()
 {
   grow_move();
-  if (neighbor->ago == 0) update_joint_types();
-  comm_mode = COMM_FORCES;
-  comm->forward_comm(this);
-  const int nall = atom->nlocal + atom->nghost;
-  for (int i = 0; i < nall; i++)
+  gather_steps += 1.0;
+  if (neighbor->ago == 0) {
+    update_joint_types();
+    plan_gather();
+  }
+  for (int i = 0; i < atom->nlocal; i++)
     for (int k = 0; k < 12; k++) move[i][k] = 0.0;
   solve_fibers();
   if (contact_implicit) solve_contacts_implicit();
+  gret.resize(12 * static_cast<size_t>(gather.nslot()));
   for (int w = 0; w < nwork; w++) finish_one(work[w]);
-  comm_mode = COMM_MOVE;
-  comm->reverse_comm(this);
+  gather.scatter(12, gret, [&](int i, const double *b) {
+    for (int k = 0; k < 12; k++) move[i][k] = b[k];
+  });
 
   double u[3];
   const double dt = update->dt;
@@ -622,68 +627,115 @@ void FixFiberStokes::solve_fibers()
   for (const double *src : flow_sources)
     for (int k = 0; k < 3; k++) c[k] += src[k];
   flow.set(g, c);
-  nwork = 0;
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit)) continue;
-    const tagint m = atom->molecule[i];
-    if (atom->tag[i] != mol_first[m]) continue;
-    if (nwork == static_cast<int>(work.size())) work.emplace_back();
-    solve_one(work[nwork++], m, i);
-  }
+  double **x = atom->x, **f = atom->f, **quat = atom->quat, **torque = atom->torque;
+  const double *hl = atom->dvector[hl_index], *radius = atom->radius;
+  gather.gather(NSEG, [&](int i, double *b) {
+    b[0] = static_cast<double>(atom->tag[i]);
+    for (int c = 0; c < 3; c++) b[1 + c] = x[i][c], b[8 + c] = f[i][c], b[11 + c] = torque[i][c];
+    for (int c = 0; c < 4; c++) b[4 + c] = quat[i][c];
+    b[14] = hl[i];
+    b[15] = radius[i];
+    b[16] = frozen_bit && (atom->mask[i] & frozen_bit) ? 1.0 : 0.0;
+    b[17] = jtype[i];
+  }, gseg);
+  nwork = static_cast<int>(fiber_mol.size());
+  if (static_cast<int>(work.size()) < nwork) work.resize(nwork);
+  for (int w = 0; w < nwork; w++) solve_one(work[w], fiber_mol[w], &fiber_slots[fiber_first[w]]);
 }
 
-// r: where atom j sits next to atom prev, whose unwrapped position is rprev
-void FixFiberStokes::unwrap_next(int prev, const double rprev[3], int j, double r[3]) const
+/* The exchange plan of the gather (at each reneighboring): every fiber to the owner of
+   its first segment, and the slots of each fiber solved here, in the order of their
+   first segments' local indices as one rank would solve them. */
+void FixFiberStokes::plan_gather()
 {
-  double d[3] = {atom->x[j][0] - atom->x[prev][0], atom->x[j][1] - atom->x[prev][1], atom->x[j][2] - atom->x[prev][2]};
+  const int nlocal = atom->nlocal;
+  std::vector<char> head(nlocal), active(nlocal);
+  for (int i = 0; i < nlocal; i++) {
+    active[i] = (atom->mask[i] & groupbit) != 0;
+    head[i] = active[i] && atom->tag[i] == mol_first[atom->molecule[i]];
+  }
+  gather.plan(nlocal, atom->molecule, head.data(), active.data());
+  for (int i = 0; i < nlocal; i++)
+    if (active[i] && gather.solver(i) < 0)
+      error->one(FLERR, "fix fiber/stokes: fiber {} of atom {} has no first segment {} in group {}",
+                 atom->molecule[i], atom->tag[i], mol_first[atom->molecule[i]], group->names[igroup]);
+  std::vector<double> tags;
+  gather.gather(1, [&](int i, double *b) { b[0] = static_cast<double>(atom->tag[i]); }, tags);
+  fiber_first.assign(1, 0);
+  fiber_mol.clear();
+  // a slot's fiber: the last fiber solved here whose first atom ID is at most the slot's
+  // (IDs are consecutive within fibers)
+  std::vector<std::pair<tagint, int>> firsts;
+  for (int i = 0; i < nlocal; i++)
+    if (head[i]) {
+      const tagint m = atom->molecule[i];
+      firsts.emplace_back(mol_first[m], static_cast<int>(fiber_mol.size()));
+      fiber_mol.push_back(m);
+      fiber_first.push_back(fiber_first.back() + mol_count[m]);
+    }
+  std::sort(firsts.begin(), firsts.end());
+  fiber_slots.assign(fiber_first.back(), -1);
+  for (int s = 0; s < gather.nslot(); s++) {
+    const tagint t = static_cast<tagint>(tags[s]);
+    const auto it = std::upper_bound(firsts.begin(), firsts.end(), std::make_pair(t, INT_MAX));
+    const int w = it == firsts.begin() ? -1 : std::prev(it)->second;
+    const tagint k = w < 0 ? -1 : t - std::prev(it)->first;
+    if (w < 0 || k >= fiber_first[w + 1] - fiber_first[w])
+      error->one(FLERR, "fix fiber/stokes: atom {} reached a rank that solves none of its fiber", t);
+    fiber_slots[fiber_first[w] + k] = s;
+  }
+  for (size_t w = 0; w < fiber_mol.size(); w++)
+    for (int k = fiber_first[w]; k < fiber_first[w + 1]; k++)
+      if (fiber_slots[k] < 0)
+        error->one(FLERR, "fix fiber/stokes: segment {} of fiber {} did not reach the rank solving it",
+                   mol_first[fiber_mol[w]] + k - fiber_first[w], fiber_mol[w]);
+}
+
+// r: where a segment at xj sits next to its predecessor at xprev, unwrapped at rprev
+void FixFiberStokes::unwrap_next(const double xprev[3], const double rprev[3], const double xj[3], double r[3]) const
+{
+  double d[3] = {xj[0] - xprev[0], xj[1] - xprev[1], xj[2] - xprev[2]};
   domain->minimum_image(FLERR, d);
   for (int c = 0; c < 3; c++) r[c] = rprev[c] + d[c];
 }
 
 // gathers fiber mol (head: its first segment) and solves its velocities
-void FixFiberStokes::solve_one(FiberWork &fw, tagint mol, int head)
+void FixFiberStokes::solve_one(FiberWork &fw, tagint mol, const int *slots)
 {
   const int N = mol_count[mol];
   const tagint first = mol_first[mol];
   const double dt = update->dt;
-  double **x = atom->x, **f = atom->f, **quat = atom->quat;
-  double *hl = atom->dvector[hl_index];
 
   // the fiber unwrapped from its head: each segment where the minimum image of its
-  // predecessor puts it (any copy of the segment will do; on one rank the owned one,
-  // so that one rank needs no ghost shell the length of a fiber)
+  // predecessor puts it, from the owners' positions (gathered in slots)
   fw.mol = mol;
   auto &seg = fw.seg;
-  auto &segidx = fw.idx;
+  fw.idx.assign(slots, slots + N);
   seg.resize(N);
-  segidx.resize(N);
   double along = 0.0;    // contour position of the segment's tail ('drag fiber')
   for (int k = 0; k < N; k++) {
-    int j = head;
+    const double *b = &gseg[NSEG * slots[k]];
+    if (static_cast<tagint>(b[0]) != first + k)
+      error->one(FLERR, "fix fiber/stokes: the fiber gather is out of date (segment {} of fiber {} "
+                 "expected, atom {} found) at step {}", first + k, mol, static_cast<tagint>(b[0]),
+                 update->ntimestep);
     FiberChain::Segment &g = seg[k];
-    if (k > 0) {
-      j = atom->map(first + k);
-      if (j < 0)
-        error->one(FLERR, "fix fiber/stokes: segment {} of fiber {} is not on the rank solving the "
-                   "fiber at step {}: the fiber is longer than the ghost cutoff; increase "
-                   "'comm_modify cutoff'", first + k, mol, update->ntimestep);
-      unwrap_next(segidx[k - 1], seg[k - 1].r, j, g.r);
-    } else
-      for (int c = 0; c < 3; c++) g.r[c] = x[j][c];
-    segidx[k] = j;
-    g.frozen = frozen_bit && (atom->mask[j] & frozen_bit);
-    for (int c = 0; c < 4; c++) g.q[c] = quat[j][c];
+    if (k > 0) unwrap_next(&gseg[NSEG * slots[k - 1] + 1], seg[k - 1].r, b + 1, g.r);
+    else
+      for (int c = 0; c < 3; c++) g.r[c] = b[1 + c];
+    g.frozen = b[16] != 0.0;
+    for (int c = 0; c < 4; c++) g.q[c] = b[4 + c];
     quat_axis(g.q, g.p);
-    g.l = hl[j];
-    g.b = atom->radius[j];
+    g.l = b[14];
+    g.b = b[15];
     // the one place the model picks the coefficients (fiber_drag.h)
     g.set_drag(FiberDrag::segment(drag_model, eta, a_over_l, g.l, g.b, mol_length[mol], along));
     along += 2.0 * g.l;
     flow.at(g.r, g.u);
-    body_force(j, g.body);
+    body_force(g.b, g.l, g.body);
     for (int c = 0; c < 3; c++) {
-      g.f[c] = f[j][c];
-      g.torque[c] = atom->torque[j][c];
+      g.f[c] = b[8 + c];
+      g.torque[c] = b[11 + c];
     }
   }
 
@@ -691,7 +743,7 @@ void FixFiberStokes::solve_one(FiberWork &fw, tagint mol, int head)
   auto *bond = fiber_bond;
   hess.resize(9 * (N > 1 ? N - 1 : 0));
   for (int k = 0; k + 1 < N; k++) {
-    const int type = static_cast<int>(jtype[segidx[k]]);
+    const int type = static_cast<int>(gseg[NSEG * slots[k] + 17]);
     if (type <= 0)
       error->one(FLERR, "fix fiber/stokes: segments {} and {} of fiber {} are not bonded",
                  first + k, first + k + 1, mol);
@@ -722,7 +774,7 @@ void FixFiberStokes::finish_one(FiberWork &fw)
   for (int k = 0; k < N; k++) {
     const FiberChain::Segment &g = fw.seg[k];
     // atom velocities are those of the step (contact history integrates them)
-    double *mv = move[fw.idx[k]];
+    double *mv = &gret[12 * fw.idx[k]];
     for (int c = 0; c < 3; c++) {
       mv[c] = step.disp[3 * k + c] - g.u[c] * dt;
       mv[3 + c] = step.vel[6 * k + 3 + c] * dt;
@@ -843,11 +895,12 @@ void FixFiberStokes::solve_contacts_implicit()
   // V0 relative to the flow, on owned atoms; the first guess x = V0
   for (int i = 0; i < nall; i++)
     for (int k = 0; k < 6; k++) v0[i][k] = 0.0;
+  gout.resize(6 * static_cast<size_t>(gather.nslot()));
   for (int w = 0; w < nwork; w++)
     for (size_t k = 0; k < work[w].idx.size(); k++)
       for (int c = 0; c < 6; c++)
-        v0[work[w].idx[k]][c] = work[w].step.vel[6 * k + c] - (c < 3 ? work[w].seg[k].u[c] : 0.0);
-  comm_vec(v0, true);
+        gout[6 * work[w].idx[k] + c] = work[w].step.vel[6 * k + c] - (c < 3 ? work[w].seg[k].u[c] : 0.0);
+  to_owned(v0);
   for (int i = 0; i < nlocal; i++)
     for (int k = 0; k < 6; k++) x[i][k] = v0[i][k];
 
@@ -944,9 +997,8 @@ void FixFiberStokes::solve_contacts_implicit()
     if (linear_pass < 0) relinearize(x, pass >= JAMPASS, NEWTON_TOL * fscale);
   }
 
-  // the load increment at the solution, on every image
+  // the load increment at the solution
   increment();
-  comm_vec(load, false);
   if (cpair->vflag_global)
     // the increments' share of the pair virial, tallied as the pair does (half per side)
     for (int i = 0; i < nlocal; i++) {
@@ -964,18 +1016,20 @@ void FixFiberStokes::solve_contacts_implicit()
         }
       }
     }
+  // the solution and the load increments on the fibers' solving ranks
+  double **xs = at_slots(x, slot_x), **ls = at_slots(load, slot_load);
   for (int w = 0; w < nwork; w++) {
     FiberWork &fw = work[w];
     FiberChain::Step &step = fw.step;
     for (size_t k = 0; k < fw.idx.size(); k++) {
       const int j = fw.idx[k];
       for (int c = 0; c < 6; c++) {
-        const double vk = x[j][c] + (c < 3 ? fw.seg[k].u[c] : 0.0);
+        const double vk = xs[j][c] + (c < 3 ? fw.seg[k].u[c] : 0.0);
         // 'now' (the stress's velocities) gets the same correction as vel
         step.now[6 * k + c] += vk - step.vel[6 * k + c];
         step.vel[6 * k + c] = vk;
       }
-      for (int c = 0; c < 3; c++) fw.seg[k].f[c] += load[j][c];
+      for (int c = 0; c < 3; c++) fw.seg[k].f[c] += ls[j][c];
     }
   }
 }
@@ -1078,12 +1132,14 @@ void FixFiberStokes::contact_stiffness(double **p, double **out, bool with_flow)
   }
 }
 
-// out = M r: each fiber's linear response to the loads r (owned atoms in, owned atoms out)
+// out = M r: each fiber's linear response to the loads r (owned atoms in, owned atoms
+// out), the loads gathered on the fibers' solving ranks and the velocities sent back
 void FixFiberStokes::apply_mobility(double **r, double **out)
 {
-  comm_vec(r, false);
-  for (int i = 0; i < atom->nlocal + atom->nghost; i++)
-    for (int k = 0; k < 6; k++) out[i][k] = 0.0;
+  gather.gather(6, [&](int i, double *b) {
+    for (int k = 0; k < 6; k++) b[k] = r[i][k];
+  }, gin);
+  gout.resize(gin.size());
   for (int w = 0; w < nwork; w++) {
     FiberWork &fw = work[w];
     const int N = static_cast<int>(fw.idx.size());
@@ -1093,18 +1149,43 @@ void FixFiberStokes::apply_mobility(double **r, double **out)
     bool loaded = false;
     for (int k = 0; k < N; k++)
       for (int c = 0; c < 3; c++) {
-        loads[3 * k + c] = r[fw.idx[k]][c], loads[3 * N + 3 * k + c] = r[fw.idx[k]][3 + c];
+        loads[3 * k + c] = gin[6 * fw.idx[k] + c], loads[3 * N + 3 * k + c] = gin[6 * fw.idx[k] + 3 + c];
         loaded = loaded || loads[3 * k + c] != 0.0 || loads[3 * N + 3 * k + c] != 0.0;
       }
     // a fiber without contact loads does not move (its response would be exactly zero)
-    if (!loaded) continue;
+    if (!loaded) {
+      for (int k = 0; k < N; k++)
+        for (int c = 0; c < 6; c++) gout[6 * fw.idx[k] + c] = 0.0;
+      continue;
+    }
     if (!fw.step.chain.apply_linear(fw.step.assembled(fw.seg.data(), order), loads, loads + 3 * N, resp))
       error->one(FLERR, "fix fiber/stokes: implicit contacts: non-finite velocities of fiber {} at step {}",
                  fw.mol, update->ntimestep);
     for (int k = 0; k < N; k++)
-      for (int c = 0; c < 6; c++) out[fw.idx[k]][c] = resp[6 * k + c];
+      for (int c = 0; c < 6; c++) gout[6 * fw.idx[k] + c] = resp[6 * k + c];
   }
-  comm_vec(out, true);
+  to_owned(out);
+}
+
+// a[i] (6 per owned atom) from gout, the slots' values; zero on atoms outside the group
+void FixFiberStokes::to_owned(double **a)
+{
+  for (int i = 0; i < atom->nlocal; i++)
+    for (int k = 0; k < 6; k++) a[i][k] = 0.0;
+  gather.scatter(6, gout, [&](int i, const double *b) {
+    for (int k = 0; k < 6; k++) a[i][k] = b[k];
+  });
+}
+
+// a (6 per owned atom) on the slots of the fibers solved here, as rows indexed by slot
+double **FixFiberStokes::at_slots(double **a, SlotRows &s)
+{
+  gather.gather(6, [&](int i, double *b) {
+    for (int k = 0; k < 6; k++) b[k] = a[i][k];
+  }, s.buf);
+  s.rows.resize(gather.nslot());
+  for (int j = 0; j < gather.nslot(); j++) s.rows[j] = &s.buf[6 * j];
+  return s.rows.data();
 }
 
 // forward (owned -> ghosts) or reverse (ghosts summed into owners) comm of a 6-vector per atom
@@ -1128,17 +1209,9 @@ int FixFiberStokes::pack_forward_comm(int n, int *list, double *buf, int, int *)
   int m = 0;
   for (int i = 0; i < n; i++) {
     const int j = list[i];
-    if (comm_mode == COMM_JTYPE) {
-      buf[m++] = jtype[j];
-      continue;
-    }
-    if (comm_mode == COMM_VEC) {
+    if (comm_mode == COMM_JTYPE) buf[m++] = jtype[j];
+    else
       for (int k = 0; k < 6; k++) buf[m++] = commvec[j][k];
-      continue;
-    }
-    for (int k = 0; k < 3; k++) buf[m++] = atom->f[j][k];
-    for (int k = 0; k < 3; k++) buf[m++] = atom->torque[j][k];
-    buf[m++] = jtype[j];
   }
   return m;
 }
@@ -1147,17 +1220,9 @@ void FixFiberStokes::unpack_forward_comm(int n, int first, double *buf)
 {
   int m = 0;
   for (int i = first; i < first + n; i++) {
-    if (comm_mode == COMM_JTYPE) {
-      jtype[i] = buf[m++];
-      continue;
-    }
-    if (comm_mode == COMM_VEC) {
+    if (comm_mode == COMM_JTYPE) jtype[i] = buf[m++];
+    else
       for (int k = 0; k < 6; k++) commvec[i][k] = buf[m++];
-      continue;
-    }
-    for (int k = 0; k < 3; k++) atom->f[i][k] = buf[m++];
-    for (int k = 0; k < 3; k++) atom->torque[i][k] = buf[m++];
-    jtype[i] = buf[m++];
   }
 }
 
@@ -1167,10 +1232,8 @@ int FixFiberStokes::pack_reverse_comm(int n, int first, double *buf)
   for (int i = first; i < first + n; i++) {
     if (comm_mode == COMM_JTYPE)
       buf[m++] = jtype[i];
-    else if (comm_mode == COMM_VEC)
-      for (int k = 0; k < 6; k++) buf[m++] = commvec[i][k];
     else
-      for (int k = 0; k < 12; k++) buf[m++] = move[i][k];
+      for (int k = 0; k < 6; k++) buf[m++] = commvec[i][k];
   }
   return m;
 }
@@ -1182,14 +1245,27 @@ void FixFiberStokes::unpack_reverse_comm(int n, int *list, double *buf)
     const int j = list[i];
     if (comm_mode == COMM_JTYPE)
       jtype[j] = std::max(jtype[j], buf[m++]);
-    else if (comm_mode == COMM_VEC)
-      for (int k = 0; k < 6; k++) commvec[j][k] += buf[m++];
     else
-      for (int k = 0; k < 12; k++) move[j][k] += buf[m++];
+      for (int k = 0; k < 6; k++) commvec[j][k] += buf[m++];
   }
 }
 
 double FixFiberStokes::memory_usage()
 {
-  return (13.0 + (contact_implicit ? 54.0 : 0.0)) * nmax * sizeof(double);
+  return (13.0 + (contact_implicit ? 54.0 : 0.0)) * nmax * sizeof(double) +
+      (gseg.capacity() + gret.capacity() + gin.capacity() + gout.capacity()) * sizeof(double);
+}
+
+// the gather's traffic per step of the run (setup included), in the log
+void FixFiberStokes::post_run()
+{
+  const double steps = std::max(gather_steps, 1.0);
+  const double mine[2] = {gather.messages / steps, 8.0 * gather.doubles / steps};
+  double sum[2], most[2];
+  MPI_Allreduce(mine, sum, 2, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(mine, most, 2, MPI_DOUBLE, MPI_MAX, world);
+  gather.messages = gather.doubles = gather_steps = 0.0;
+  if (comm->me == 0 && comm->nprocs > 1)
+    utils::logmesg(lmp, "fix fiber/stokes: fiber gather per step and rank: {:.4g} messages, {:.4g} bytes "
+                   "(max {:.4g}, {:.4g})\n", sum[0] / comm->nprocs, sum[1] / comm->nprocs, most[0], most[1]);
 }

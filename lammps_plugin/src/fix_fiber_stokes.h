@@ -12,6 +12,7 @@
 
 #include "fiber_chain_solve.h"
 #include "fiber_drag.h"
+#include "fiber_gather.h"
 #include "pair_fiber_contact.h"
 
 #include <vector>
@@ -29,6 +30,7 @@ class FixFiberStokes : public Fix {
   void end_of_step() override;
   void initial_integrate(int) override;
   void final_integrate() override;
+  void post_run() override;
 
   int pack_forward_comm(int, int *, double *, int, int *) override;
   void unpack_forward_comm(int, int, double *) override;
@@ -85,6 +87,7 @@ class FixFiberStokes : public Fix {
   int nmax;
   double **move;     // per atom: displacement and rotation of the step, v relative to the flow, omega
   double *jtype;     // per atom: bond type of the joint to the next segment
+  void body_force(double b, double hl, double fb[3]) const;
   int comm_mode;
   double stress_local[6];
 
@@ -94,8 +97,23 @@ class FixFiberStokes : public Fix {
     tagint mol;
     FiberChain::Step step;
     std::vector<FiberChain::Segment> seg;
-    std::vector<int> idx;    // atom index (local or ghost image) of each segment
+    std::vector<int> idx;    // slot of each segment in the gather (fiber_gather.h)
   };
+  // each fiber is solved by the owner of its first segment, which the owners of its
+  // other segments send their data (fiber_gather.h): no fiber-length ghost shell
+  FiberGather gather;
+  double gather_steps = 0.0;    // steps solved since the gather's statistics were reported
+  // the fibers solved here: IDs, and the slots of fiber w at fiber_first[w] ... [w + 1]
+  std::vector<tagint> fiber_mol;
+  std::vector<int> fiber_slots, fiber_first;
+  std::vector<double> gseg, gret, gin, gout;       // per slot: solve input, moves, vectors
+  struct SlotRows {    // a per-atom 6-vector gathered to the slots, indexed like atom arrays
+    std::vector<double> buf;
+    std::vector<double *> rows;
+  } slot_x, slot_load;
+  void plan_gather();
+  double **at_slots(double **a, SlotRows &s);
+  void to_owned(double **a);
   FiberChain::Flow flow;
   std::vector<FiberWork> work;
   int nwork;
@@ -117,8 +135,8 @@ class FixFiberStokes : public Fix {
   void check_ghost_cutoff();
   void update_joint_types();
   void solve_fibers();
-  void unwrap_next(int prev, const double rprev[3], int j, double r[3]) const;
-  void solve_one(FiberWork &, tagint mol, int head);
+  void unwrap_next(const double xprev[3], const double rprev[3], const double xj[3], double r[3]) const;
+  void solve_one(FiberWork &, tagint mol, const int *slots);
   void finish_one(FiberWork &);
   void link_contacts();
   void solve_contacts_implicit();

@@ -1,0 +1,72 @@
+/* pyfiberlmp, LAMMPS plugin for flexible fiber suspensions.
+   Copyright (C) the pyfiberlmp developers; SPDX-License-Identifier: GPL-2.0-only
+   (GNU General Public License version 2).  Authors: the pyfiberlmp developers. */
+
+/* The fiber gather of fix fiber/stokes: each fiber is solved by one rank (the
+   owner of its first segment); the owners of its other segments send their
+   per-segment data there and get the results back.  The exchange plan (who
+   sends which owned atom to whom, and where it lands on the solving rank, its
+   "slot") holds from one reneighboring to the next, so each exchange is a
+   point-to-point message to and from each partner rank only, no collective:
+   the partners are the ranks whose fibers cross into this one, the
+   neighbours of a domain decomposition.  A rank's own fibers' segments are
+   copied, not sent.  One rank sends nothing. */
+#ifndef FIBERLMP_FIBER_GATHER_H
+#define FIBERLMP_FIBER_GATHER_H
+
+#include "lmptype.h"
+
+#include <mpi.h>
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class FiberGather {
+ public:
+  explicit FiberGather(MPI_Comm world);
+
+  /* The solving rank of each of the n owned atoms: the rank that owns the
+     first segment of its fiber (head[i] set on that atom); -1 for atoms that
+     are not sent.  One rendezvous exchange by fiber ID (a rank per fiber ID
+     hashes the requests), then the plan: slots are the own atoms in order,
+     then those of each source rank in rank order. */
+  void plan(int n, const tagint *mol, const char *head, const char *active);
+
+  int nslot() const { return nslot_; }
+  int solver(int i) const { return dest[i]; }
+  // messages and doubles this rank sent since the last reset (the run's statistics)
+  double messages = 0.0, doubles = 0.0;
+
+  // owned atoms -> slots: pack(i, buf) writes width doubles of owned atom i
+  template <class Pack> void gather(int width, Pack pack, std::vector<double> &slots)
+  {
+    sbuf.resize(static_cast<size_t>(width) * order.size());
+    for (size_t p = 0; p < order.size(); p++) pack(order[p], &sbuf[width * p]);
+    slots.resize(static_cast<size_t>(width) * nslot_);
+    exchange(width, sbuf.data(), slots.data(), false);
+  }
+  // slots -> owned atoms: unpack(i, buf) reads width doubles for owned atom i
+  template <class Unpack> void scatter(int width, const std::vector<double> &slots, Unpack unpack)
+  {
+    sbuf.resize(static_cast<size_t>(width) * order.size());
+    exchange(width, sbuf.data(), const_cast<double *>(slots.data()), true);
+    for (size_t p = 0; p < order.size(); p++) unpack(order[p], &sbuf[width * p]);
+  }
+
+ private:
+  MPI_Comm world;
+  int me, nprocs;
+  std::vector<int> dest;     // per owned atom: solving rank or -1
+  std::vector<int> order;    // owned atoms grouped by solving rank: self first, then by rank
+  int nself = 0, nslot_ = 0;
+  // partners (not this rank): rank, first position and count, in order and in slots
+  std::vector<int> sendproc, sendfirst, sendcount, recvproc, recvfirst, recvcount;
+  std::vector<double> sbuf;
+  std::vector<MPI_Request> req;
+  // owned-order buffer <-> slots (reverse: slots -> owned order)
+  void exchange(int width, double *own, double *slots, bool reverse);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
