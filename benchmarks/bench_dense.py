@@ -297,6 +297,63 @@ def _pair_cost(folder: Path, base: list[str], dt: float, cut: float, nsteps: int
     return out
 
 
+# ---------------------------------------------------------------- scale-out: 1 against 2 ranks
+
+# the fix's own statistics of the fiber gather, printed after each run on several ranks
+GATHER_LINE = re.compile(r"fiber gather per step and rank: ([0-9.eE+-]+) messages, ([0-9.eE+-]+) bytes")
+
+
+def _scale_out_case(folder: Path, base: list[str], name: str, dt: float, extra: str, ranks: int, steps: int) -> dict:
+    """`steps` steps from the initial state on `ranks` ranks: wall and CPU per step, ghosts, gather traffic."""
+    implicit = "implicit" in extra
+    cmds = _edit(base, dt, extra) + _thermo(implicit, max(steps // 10, 1)) + ["run 0", f"run {steps}"]
+    log, child_cpu = _lmp(folder, name, cmds, ranks, 3600)
+    text = (folder / f"{name}.log").read_text() if (folder / f"{name}.log").exists() else ""
+    gathers = GATHER_LINE.findall(text)
+    its = [r[2] for r in log["thermo"][1:] if len(r) > 2]
+    wall = log.get("loop_s", float("nan"))
+    cpu = wall * log.get("cpu_use", float("nan"))
+    return {"ranks": ranks, "dt": dt, "steps": steps, "error": log["error"],
+            "ms_per_step_wall": 1e3 * wall / steps, "ms_per_step_cpu": 1e3 * cpu / steps,
+            "child_cpu_s": child_cpu, "krylov_per_step": float(np.mean(its)) if its else None,
+            "nghost": log.get("nghost_ave"), "nghost_min": log.get("nghost_min"), "nghost_max": log.get("nghost_max"),
+            "sections": log["sections"],
+            "gather_messages": float(gathers[-1][0]) if gathers else 0.0,
+            "gather_bytes": float(gathers[-1][1]) if gathers else 0.0}
+
+
+def scale_out(folder: Path, base: list[str], dt0: float, quick: bool = False) -> dict:
+    """The explicit path at the scene's step and implicit contacts at 10x (tol 1e-4, order 1),
+    each on 1 and then 2 ranks back to back, for a fixed number of steps; the speedups by
+    wall time and by CPU time per rank."""
+    n_exp, n_imp = (300, 60) if quick else (2000, 300)
+    out = {}
+    for path, dt, extra, n in (("explicit", dt0, "", n_exp),
+                               ("implicit", 10 * dt0, " contacts implicit tol 1e-4 order 1", n_imp)):
+        one, two = (_scale_out_case(folder, base, f"scale_{path}_{p}", dt, extra, p, n) for p in (1, 2))
+        out[path] = {"1": one, "2": two, "speedup_wall": one["ms_per_step_wall"] / two["ms_per_step_wall"],
+                     "speedup_cpu": one["ms_per_step_cpu"] / two["ms_per_step_cpu"]}
+    return out
+
+
+def _scale_out_markdown(res: dict, label: str = "") -> list[str]:
+    lines = [f"1 against 2 ranks{label}, `floc_helix` from its initial state, each pair of runs back to back "
+             "(CPU = loop time x LAMMPS's `% CPU use`, per rank; MPI waits spin and count as CPU):", "",
+             "| path | ranks | steps | ms/step wall | ms/step CPU | speedup wall / CPU | Krylov its/step | Nghost "
+             "per rank | gather msgs/step | gather kB/step |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for path, r in res.items():
+        for p in ("1", "2"):
+            c = r[p]
+            its = "-" if c["krylov_per_step"] is None else f"{c['krylov_per_step']:.1f}"
+            ghosts = "-" if c["nghost"] is None else f"{c['nghost']:.0f}"
+            sp = f"{r['speedup_wall']:.2f} / {r['speedup_cpu']:.2f}" if p == "2" else ""
+            stop = f" ({c['error'][:60]})" if c["error"] else ""
+            lines.append(f"| {path}{stop} | {p} | {c['steps']} | {c['ms_per_step_wall']:.2f} | "
+                         f"{c['ms_per_step_cpu']:.2f} | {sp} | {its} | {ghosts} | {c['gather_messages']:.1f} | "
+                         f"{c['gather_bytes'] / 1e3:.1f} |")
+    return lines
+
+
 # ---------------------------------------------------------------- scale-out model
 
 def proc_grid(ranks: int) -> tuple[int, int, int]:
@@ -536,6 +593,24 @@ def run(outdir: Path, quick: bool = False) -> dict:
     return {"name": "dense", "results": res, "markdown": _markdown(res, budget), "figures": []}
 
 
+def scale_out_only(outdir: Path, quick: bool = False, label: str = "") -> dict:
+    """The 1- against 2-rank runs alone (``python benchmarks/bench_dense.py --scale-out OUT``):
+    to compare builds, e.g. before and after a change, in one session."""
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        base, scene = _scene_commands(Path(tmp))
+        res = scale_out(Path(tmp), base, scene.run.dt, quick)
+    (outdir / f"scale_out{'_' + label if label else ''}.json").write_text(json.dumps(res, indent=2, default=float))
+    return res
+
+
 if __name__ == "__main__":
-    out = run(Path(sys.argv[1] if len(sys.argv) > 1 else "bench_out"), quick="--quick" in sys.argv)
-    print(out["markdown"])
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    if "--scale-out" in sys.argv:
+        label = next((a.split("=", 1)[1] for a in sys.argv if a.startswith("--label=")), "")
+        res = scale_out_only(Path(args[0] if args else "bench_out"), "--quick" in sys.argv, label)
+        print("\n".join(_scale_out_markdown(res, f" ({label})" if label else "")))
+    else:
+        out = run(Path(args[0] if args else "bench_out"), quick="--quick" in sys.argv)
+        print(out["markdown"])
