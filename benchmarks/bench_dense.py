@@ -300,7 +300,8 @@ def _pair_cost(folder: Path, base: list[str], dt: float, cut: float, nsteps: int
 # ---------------------------------------------------------------- scale-out: 1 against 2 ranks
 
 # the fix's own statistics of the fiber gather, printed after each run on several ranks
-GATHER_LINE = re.compile(r"fiber gather per step and rank: ([0-9.eE+-]+) messages, ([0-9.eE+-]+) bytes")
+GATHER_LINE = re.compile(r"fiber gather per step and rank: ([0-9.eE+-]+) messages, ([0-9.eE+-]+) bytes, "
+                         r"([0-9.eE+-]+) segments")
 
 
 def _scale_out_case(folder: Path, base: list[str], name: str, dt: float, extra: str, ranks: int, steps: int) -> dict:
@@ -319,7 +320,8 @@ def _scale_out_case(folder: Path, base: list[str], name: str, dt: float, extra: 
             "nghost": log.get("nghost_ave"), "nghost_min": log.get("nghost_min"), "nghost_max": log.get("nghost_max"),
             "sections": log["sections"],
             "gather_messages": float(gathers[-1][0]) if gathers else 0.0,
-            "gather_bytes": float(gathers[-1][1]) if gathers else 0.0}
+            "gather_bytes": float(gathers[-1][1]) if gathers else 0.0,
+            "gathered_segments": float(gathers[-1][2]) if gathers else 0.0}
 
 
 def scale_out(folder: Path, base: list[str], dt0: float, quick: bool = False) -> dict:
@@ -369,12 +371,31 @@ def proc_grid(ranks: int) -> tuple[int, int, int]:
     return best[1]
 
 
-def ghost_shell(ranks: int, pair_cut: float, skin: float, longest: float, half_length: float) -> float:
-    """Ghost cutoff the run uses (docs/model.md section 4.7): the pair's cutoff plus skin, raised
-    by fix fiber/stokes to the joints' partners (2.1 l + 2 skin) on one rank and to the
-    longest fiber (1.05 L + 2 skin) on several."""
-    need = 2.1 * half_length + 2 * skin if ranks == 1 else ghost_cutoff(longest, skin)
-    return max(pair_cut + skin, need)
+def ghost_shell(pair_cut: float, skin: float, half_length: float) -> float:
+    """Ghost cutoff of a run on any number of ranks (docs/model.md section 4.7): the pair's cutoff
+    plus skin, raised by fix fiber/stokes to the joints' partners (2.1 l + 2 skin); the fibers
+    are gathered on their solving ranks and need no more."""
+    return max(pair_cut + skin, 2.1 * half_length + 2 * skin)
+
+
+def gathered_fraction(offsets: np.ndarray, s: list[float], grid: tuple[int, int, int],
+                      tilts: tuple[float, ...] = (0.0,)) -> float:
+    """Fraction of a rank's segments sent to another rank to be solved: those whose fiber's
+    first segment lies in another subdomain.  `offsets` (n, 3): each segment's centre minus
+    its fiber's first centre, for fibers placed uniformly at random; two points d apart fall
+    in the same cell of a grid of sides s_i with probability prod_i max(0, 1 - |d_i| / s_i)
+    over the split directions (p_i > 1), d_x taken across the tilted x planes (d_x - t d_y,
+    t = xy / l_y), averaged over `tilts`."""
+    same = []
+    for t in tilts:
+        d = np.abs(offsets.copy())
+        d[:, 0] = np.abs(offsets[:, 0] - t * offsets[:, 1])
+        p = np.ones(len(d))
+        for i in range(3):
+            if grid[i] > 1:
+                p *= np.clip(1 - d[:, i] / s[i], 0.0, None)
+        same.append(p.mean())
+    return 1.0 - float(np.mean(same))
 
 
 def scale_model(n_segments: int, box: tuple[float, float, float], grid: tuple[int, int, int], g: float,
@@ -404,16 +425,22 @@ def _tilt(strain: float) -> float:
     return (strain + 0.5) % 1.0 - 0.5
 
 
-def _model_section(scene, runs: dict) -> dict:
-    """The model against the measured Nghost, and for 10^5 fibers on 64-1024 ranks."""
+def _model_section(scene, runs: dict, scale: dict | None = None) -> dict:
+    """The model against the measured ghosts and gathered segments on 1 and 2 ranks, and for
+    10^5 fibers on 64-1024 ranks: before (every fiber whole among each rank's ghosts, the
+    fiber-length shell) and after (the fiber gather, the pair's shell only)."""
     hl = scene.longest / (2 * scene.fibers.n_seg)
-    pars = (scene.pair_cutoff, scene.skin, scene.longest, hl)
+    g_new = ghost_shell(scene.pair_cutoff, scene.skin, hl)
+    g_old = ghost_cutoff(scene.longest, scene.skin)
     box = tuple(scene.suspension.box)
+    offsets = np.concatenate([f.centres - f.centres[0] for f in scene.build().fibers])
     check = []
-    for key, ranks, g in (("implicit_10x_tol1e-4", 1, ghost_shell(1, *pars)),
-                          ("implicit_10x_tol1e-4_old_shell", 1, ghost_cutoff(scene.longest, scene.skin)),
-                          ("implicit_10x_tol1e-4_2ranks", 2, ghost_shell(2, *pars))):
-        r = runs[key]
+    for key, ranks, g in (("implicit_10x_tol1e-4", 1, g_new),
+                          ("implicit_10x_tol1e-4_old_shell", 1, g_old),
+                          ("implicit_10x_tol1e-4_2ranks", 2, g_new)):
+        r = runs.get(key)
+        if r is None:
+            continue
         grid = (ranks, 1, 1)
         m0 = scale_model(scene.n_segments, box, grid, g)
         # at the end of the run if it finished, else at the start (no tilt)
@@ -424,19 +451,39 @@ def _model_section(scene, runs: dict) -> dict:
                       "model_at_tilt": mt["ghosts"], "tilt": tilt, "measured_at": "end" if final else "start",
                       "measured": r["nghost"] if final else r.get("nghost_initial"),
                       "measured_min": r["nghost_min"], "measured_max": r["nghost_max"]})
+    gathered = []
+    for path, r in (scale or {}).items():
+        two = r["2"]
+        strain = two["steps"] * two["dt"]
+        tilts = tuple(_tilt(x) for x in np.linspace(0.0, strain, 21))
+        grid = (2, 1, 1)
+        m = scale_model(scene.n_segments, box, grid, g_new, float(np.sqrt(np.mean(np.square(tilts)))))
+        f = gathered_fraction(offsets, m["subdomain"], grid, tilts)
+        gathered.append({"path": path, "strain": strain, "ghost_cutoff": g_new, "model_ghosts": m["ghosts"],
+                         "measured_ghosts": two["nghost"], "model_gathered": f * m["owned"],
+                         "measured_gathered": two["gathered_segments"], "measured_bytes": two["gather_bytes"],
+                         "model_bytes_explicit": 8 * (18 + 12) * f * m["owned"]})
     n_fibers, n_seg, nl3 = 100_000, scene.fibers.n_seg, scene.suspension.nL3
     side = (n_fibers / nl3) ** (1 / 3)
     rms_tilt = math.sqrt(1 / 12)    # t uniform in [-1/2, 1/2] between flips
+    tilts = tuple(np.linspace(-0.5, 0.5, 21))
     table = []
     for ranks in (64, 256, 1024):
         grid = proc_grid(ranks)
-        for label, g in (("fiber-length shell", ghost_shell(ranks, *pars)),
-                         ("pair shell only", ghost_shell(1, *pars))):
-            m = scale_model(n_fibers * n_seg, (side,) * 3, grid, g, rms_tilt)
-            m["shell"] = label
-            table.append(m)
-    return {"check": check, "large": {"n_fibers": n_fibers, "n_seg": n_seg, "nL3": nl3, "box_side": side,
-                                      "table": table}}
+        old = scale_model(n_fibers * n_seg, (side,) * 3, grid, g_old, rms_tilt)
+        new = scale_model(n_fibers * n_seg, (side,) * 3, grid, g_new, rms_tilt)
+        n_g = gathered_fraction(offsets, new["subdomain"], grid, tilts) * new["owned"]
+        table.append({"ranks": ranks, "grid": list(grid), "subdomain": new["subdomain"], "owned": new["owned"],
+                      "old_ghost_cutoff": g_old, "old_ghosts": old["ghosts"],
+                      # per Krylov iteration, 2 products A p: a forward comm of the ghosts' velocities, then
+                      # before the loads forward to every image and the velocities back (3 x 48 B per ghost),
+                      # after the loads to the solving ranks and the velocities back (2 x 48 B per gathered segment)
+                      "old_bytes_per_iteration": 2 * 3 * 48 * old["ghosts"], "old_rounds": 2 * 3 * old["swaps"],
+                      "new_ghost_cutoff": g_new, "new_ghosts": new["ghosts"], "gathered": n_g,
+                      "new_bytes_per_iteration": 2 * (48 * new["ghosts"] + 96 * n_g),
+                      "new_rounds": 2 * (new["swaps"] + 2)})
+    return {"check": check, "gathered": gathered,
+            "large": {"n_fibers": n_fibers, "n_seg": n_seg, "nL3": nl3, "box_side": side, "table": table}}
 
 
 # ---------------------------------------------------------------- report
@@ -485,7 +532,7 @@ def _markdown(res: dict, budget: float) -> str:
               f"{one['steps_per_s_cpu']:.1f} vs {two['steps_per_s_cpu']:.1f} steps/s (speedup {sp['cpu']:.2f}x, "
               "what two free cores would give, MPI waits spinning on the CPU).  Each of the 2 ranks owns "
               f"{res['n_segments'] / 2:.0f} segments and holds {_ghosts(two)} "
-              f"ghosts (the fiber-length shell), against {_ghosts(one)} on one rank.", ""]
+              f"ghosts, against {_ghosts(one)} on one rank.", ""]
     ones = [r for r in runs.values() if r["ranks"] == 1 and math.isfinite(r["full_run_h_cpu"])]
     if ones:
         best = min(ones, key=lambda r: r["full_run_h_cpu"])
@@ -523,32 +570,46 @@ def _markdown(res: dict, budget: float) -> str:
                   f"({fc['ns_per_pair']:.1f} wall; least of 3 runs; full list, friction history), lj/cut {lj['ns_per_pair_cpu']:.1f} ns "
                   f"CPU ({lj['ns_per_pair']:.1f} wall; half list, same cutoff): {pc['ratio_cpu']:.1f}x "
                   f"({pc['ratio']:.1f}x wall).", ""]
-    mod = res["model"]
-    lines += ["Scale-out model (`scale_model`, docs/performance.md): ghosts per rank rho [prod(s_i + 2 g_i) - "
-              "prod(s_i)], g the ghost cutoff, g_x widened by sqrt(1 + tilt^2) in the sheared box; 2 ranks are a "
-              "slab split in x.", "",
-              "| run | ranks | g | model (no tilt) | model (tilt when measured) | measured Nghost (min-max over ranks) |",
-              "|---|---|---|---|---|---|"]
+    if "scale_out" in res:
+        lines += _scale_out_markdown(res["scale_out"]) + [""]
+    lines += _model_markdown(res["model"])
+    return "\n".join(lines) + "\n"
+
+
+def _model_markdown(mod: dict) -> list[str]:
+    lines = ["Scale-out model (`scale_model`, `gathered_fraction`, docs/performance.md): ghosts per rank rho "
+             "[prod(s_i + 2 g_i) - prod(s_i)], g the ghost cutoff, g_x widened by sqrt(1 + tilt^2) in the sheared "
+             "box; 2 ranks are a slab split in x.", "",
+             "| run | ranks | g | model (no tilt) | model (tilt when measured) | measured Nghost (min-max over ranks) |",
+             "|---|---|---|---|---|---|"]
     for c in mod["check"]:
         meas = "-" if c["measured"] is None else f"{c['measured']:.0f} at the {c['measured_at']}" + (
             f" ({c['measured_min']:.0f}-{c['measured_max']:.0f})" if c["measured_min"] is not None else "")
         lines.append(f"| {c['run']} | {c['ranks']} | {c['ghost_cutoff']:.4f} | {c['model_untilted']:.0f} | "
                      f"{c['model_at_tilt']:.0f} (tilt {c['tilt']:+.2f}) | {meas} |")
+    if mod["gathered"]:
+        lines += ["", "Gathered segments per rank on 2 ranks (segments sent to the rank solving their fiber, "
+                  "mean over the run; model averaged over the run's tilts):", "",
+                  "| path | strain | ghosts model / measured | gathered model / measured | explicit gather bytes/step "
+                  "model (30 doubles per gathered segment) | measured bytes/step |", "|---|---|---|---|---|---|"]
+        for c in mod["gathered"]:
+            lines.append(f"| {c['path']} | {c['strain']:.2f} | {c['model_ghosts']:.0f} / {c['measured_ghosts']:.0f} | "
+                         f"{c['model_gathered']:.1f} / {c['measured_gathered']:.1f} | "
+                         f"{c['model_bytes_explicit'] / 1e3:.1f} kB | {c['measured_bytes'] / 1e3:.1f} kB |")
     lg = mod["large"]
     lines += ["", f"{lg['n_fibers']:.0e} fibers ({lg['n_seg']} segments, nL^3 {lg['nL3']:g}, box side "
-              f"{lg['box_side']:.2f} L), at the RMS tilt 12^-1/2; bytes per Krylov iteration per rank = 2 x 6 doubles "
-              "per ghost:", "",
-              "| ranks | grid | shell | g (L) | subdomain (L) | owned | ghosts | ghost/owned | kB/iteration | swaps |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+              f"{lg['box_side']:.2f} L), at the RMS tilt 12^-1/2, per rank and Krylov iteration: before, every fiber "
+              "whole among each rank's ghosts (3 x 48 B per ghost per product); after, the fiber gather (48 B per "
+              "ghost, 96 B per gathered segment per product); rounds = sequential message rounds:", "",
+              "| ranks | grid | subdomain (L) | owned | before: g (L) | ghosts | kB/it | rounds/it | after: g (L) "
+              "| ghosts | gathered | kB/it | rounds/it |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for m in lg["table"]:
-        lines.append(f"| {m['ranks']} | {'x'.join(map(str, m['grid']))} | {m['shell']} | {m['ghost_cutoff']:.3f} | "
-                     f"{' x '.join(f'{s:.2f}' for s in m['subdomain'])} | {m['owned']:.0f} | {m['ghosts']:.0f} | "
-                     f"{m['ghost_over_owned']:.2f} | {m['bytes_per_iteration'] / 1e3:.0f} | {m['swaps']} |")
-    lines += ["", "Once the subdomain side approaches the fiber length the fiber-length shell dominates: "
-              "ghosts outnumber owned segments several times over and grow relative to them as ranks are added, "
-              "whereas the pair's shell alone would stay near the owned count. Gathering each fiber on its "
-              "solving rank (rather than a geometric shell) would remove that term."]
-    return "\n".join(lines) + "\n"
+        lines.append(f"| {m['ranks']} | {'x'.join(map(str, m['grid']))} | "
+                     f"{' x '.join(f'{s:.2f}' for s in m['subdomain'])} | {m['owned']:.0f} | "
+                     f"{m['old_ghost_cutoff']:.3f} | {m['old_ghosts']:.0f} | {m['old_bytes_per_iteration'] / 1e3:.0f} | "
+                     f"{m['old_rounds']} | {m['new_ghost_cutoff']:.3f} | {m['new_ghosts']:.0f} | {m['gathered']:.0f} | "
+                     f"{m['new_bytes_per_iteration'] / 1e3:.0f} | {m['new_rounds']} |")
+    return lines
 
 
 def run(outdir: Path, quick: bool = False) -> dict:
@@ -589,7 +650,8 @@ def run(outdir: Path, quick: bool = False) -> dict:
         one, two = runs["implicit_10x_tol1e-4"], runs["implicit_10x_tol1e-4_2ranks"]
         save("speedup_2_ranks", {"wall": two["steps_per_s_wall"] / one["steps_per_s_wall"],
                                  "cpu": two["steps_per_s_cpu"] / one["steps_per_s_cpu"]})
-        save("model", _model_section(scene, runs))
+        save("scale_out", scale_out(folder, base, dt0, quick))
+        save("model", _model_section(scene, runs, res["scale_out"]))
     return {"name": "dense", "results": res, "markdown": _markdown(res, budget), "figures": []}
 
 
@@ -600,7 +662,8 @@ def scale_out_only(outdir: Path, quick: bool = False, label: str = "") -> dict:
     outdir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         base, scene = _scene_commands(Path(tmp))
-        res = scale_out(Path(tmp), base, scene.run.dt, quick)
+        runs = scale_out(Path(tmp), base, scene.run.dt, quick)
+    res = {"scale_out": runs, "model": _model_section(scene, {}, runs)}
     (outdir / f"scale_out{'_' + label if label else ''}.json").write_text(json.dumps(res, indent=2, default=float))
     return res
 
@@ -610,7 +673,8 @@ if __name__ == "__main__":
     if "--scale-out" in sys.argv:
         label = next((a.split("=", 1)[1] for a in sys.argv if a.startswith("--label=")), "")
         res = scale_out_only(Path(args[0] if args else "bench_out"), "--quick" in sys.argv, label)
-        print("\n".join(_scale_out_markdown(res, f" ({label})" if label else "")))
+        print("\n".join(_scale_out_markdown(res["scale_out"], f" ({label})" if label else "") + [""]
+                        + _model_markdown(res["model"])))
     else:
         out = run(Path(args[0] if args else "bench_out"), quick="--quick" in sys.argv)
         print(out["markdown"])

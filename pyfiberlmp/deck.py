@@ -23,11 +23,10 @@ def num(x: float) -> str:
 
 
 def ghost_cutoff(longest: float, skin: float) -> float:
-    """The ghost cutoff of fibers at most ``longest`` long with neighbor ``skin`` on more
-    than one rank, which fix fiber/stokes sets itself at init: it solves each fiber on
-    the rank of its first segment, so every fiber must be whole among that rank's local
-    and ghost atoms, also after its segments moved by up to a skin each way.  One rank
-    needs no such shell (docs/model.md section 4.7)."""
+    """A ghost cutoff that holds every fiber at most ``longest`` long whole among each
+    rank's local and ghost atoms, also after its segments moved by up to a skin each way:
+    an upper bound of the ghost shell.  fix fiber/stokes gathers each fiber on its solving
+    rank and itself needs only the joints' partners (docs/model.md section 4.7)."""
     return 1.05 * longest + 2 * skin
 
 
@@ -35,8 +34,7 @@ def ghost_cutoff(longest: float, skin: float) -> float:
 class Dynamics:
     """What fix fiber/stokes and the box deformation need, and the neighbor skin.  A
     ``ghost_cutoff`` given is written as ``comm_modify cutoff``; by default the pair's
-    cutoff sets the ghost shell and fix fiber/stokes raises it on several ranks to what
-    its whole-fiber solve needs (see :func:`ghost_cutoff`)."""
+    cutoff sets the ghost shell and fix fiber/stokes raises it to what the joints need."""
 
     eta: float
     dt: float

@@ -33,6 +33,8 @@ class FiberGather {
   void plan(int n, const tagint *mol, const char *head, const char *active);
 
   int nslot() const { return nslot_; }
+  // owned atoms sent to other ranks (solved there)
+  int nsent() const { return static_cast<int>(order.size()) - nself; }
   int solver(int i) const { return dest[i]; }
   // messages and doubles this rank sent since the last reset (the run's statistics)
   double messages = 0.0, doubles = 0.0;

@@ -587,11 +587,12 @@ void FixFiberStokes::initial_integrate(int)
 void FixFiberStokes::final_integrate()
 {
   grow_move();
-  gather_steps += 1.0;
   if (neighbor->ago == 0) {
     update_joint_types();
     plan_gather();
   }
+  gather_steps += 1.0;
+  gather_sent += gather.nsent();
   for (int i = 0; i < atom->nlocal; i++)
     for (int k = 0; k < 12; k++) move[i][k] = 0.0;
   solve_fibers();
@@ -1260,12 +1261,14 @@ double FixFiberStokes::memory_usage()
 void FixFiberStokes::post_run()
 {
   const double steps = std::max(gather_steps, 1.0);
-  const double mine[2] = {gather.messages / steps, 8.0 * gather.doubles / steps};
-  double sum[2], most[2];
-  MPI_Allreduce(mine, sum, 2, MPI_DOUBLE, MPI_SUM, world);
-  MPI_Allreduce(mine, most, 2, MPI_DOUBLE, MPI_MAX, world);
-  gather.messages = gather.doubles = gather_steps = 0.0;
-  if (comm->me == 0 && comm->nprocs > 1)
-    utils::logmesg(lmp, "fix fiber/stokes: fiber gather per step and rank: {:.4g} messages, {:.4g} bytes "
-                   "(max {:.4g}, {:.4g})\n", sum[0] / comm->nprocs, sum[1] / comm->nprocs, most[0], most[1]);
+  const double mine[3] = {gather.messages / steps, 8.0 * gather.doubles / steps, gather_sent / steps};
+  double sum[3], most[3];
+  MPI_Allreduce(mine, sum, 3, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(mine, most, 3, MPI_DOUBLE, MPI_MAX, world);
+  gather.messages = gather.doubles = gather_steps = gather_sent = 0.0;
+  const int np = comm->nprocs;
+  if (comm->me == 0 && np > 1)
+    utils::logmesg(lmp, "fix fiber/stokes: fiber gather per step and rank: {:.4g} messages, {:.4g} bytes, "
+                   "{:.4g} segments sent to the ranks solving their fibers (max {:.4g}, {:.4g}, {:.4g})\n",
+                   sum[0] / np, sum[1] / np, sum[2] / np, most[0], most[1], most[2]);
 }
