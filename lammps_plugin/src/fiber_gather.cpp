@@ -77,7 +77,13 @@ void FiberGather::plan(int n, const tagint *mol, const char *head, const char *a
     for (int i = 0; i < n; i++)
       if (active[i]) dest[i] = held[mol[i]];
   }
+  plan(dest);
+}
 
+void FiberGather::plan(const std::vector<int> &to)
+{
+  if (&to != &dest) dest = to;
+  const int n = static_cast<int>(dest.size());
   // own atoms first, then the others by solving rank, each in index order
   order.clear();
   for (int i = 0; i < n; i++)

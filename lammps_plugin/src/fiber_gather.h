@@ -10,7 +10,9 @@
    point-to-point message to and from each partner rank only, no collective:
    the partners are the ranks whose fibers cross into this one, the
    neighbours of a domain decomposition.  A rank's own fibers' segments are
-   copied, not sent.  One rank sends nothing. */
+   copied, not sent.  One rank sends nothing.  The same plan, with ghost atoms as the
+   items and their owners as destinations, sends owned values to every ghost copy in
+   one round. */
 #ifndef FIBERLMP_FIBER_GATHER_H
 #define FIBERLMP_FIBER_GATHER_H
 
@@ -31,6 +33,8 @@ class FiberGather {
      hashes the requests), then the plan: slots are the own atoms in order,
      then those of each source rank in rank order. */
   void plan(int n, const tagint *mol, const char *head, const char *active);
+  // the plan for given destinations of the n items (-1: not sent)
+  void plan(const std::vector<int> &dest);
 
   int nslot() const { return nslot_; }
   // owned atoms sent to other ranks (solved there)

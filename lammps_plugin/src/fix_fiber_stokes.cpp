@@ -55,7 +55,7 @@ FixFiberStokes::FixFiberStokes(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), eta(0.0), a_over_l(1.0), implicit(1), order(2), gravity_flag(0), drho(0.0),
     frozen_bit(0), hl_index(-1), nmax(0), move(nullptr), jtype(nullptr),
     comm_mode(COMM_VEC), nwork(0), contact_implicit(0), cg_maxiter(500), cg_iterations(0), cg_tol(1e-6),
-    gather(world), cpair(nullptr), kry{}, commvec(nullptr)
+    gather(world), ghost_copies(world), cpair(nullptr), kry{}, commvec(nullptr)
 {
   if (narg < 4)
     error->all(FLERR, "fix fiber/stokes: expected 'fix ID group fiber/stokes eta0 [keyword value ...]'");
@@ -590,6 +590,7 @@ void FixFiberStokes::final_integrate()
   if (neighbor->ago == 0) {
     update_joint_types();
     plan_gather();
+    if (contact_implicit) plan_ghosts();
   }
   gather_steps += 1.0;
   gather_sent += gather.nsent();
@@ -1194,8 +1195,38 @@ void FixFiberStokes::comm_vec(double **a, bool reverse)
 {
   commvec = a;
   comm_mode = COMM_VEC;
-  if (reverse) comm->reverse_comm(this, 6);
-  else comm->forward_comm(this, 6);
+  if (reverse) {
+    comm->reverse_comm(this, 6);
+    return;
+  }
+  // every ghost copy straight from its owner (plan_ghosts)
+  gvec.resize(6 * ghost_src.size());
+  for (size_t s = 0; s < ghost_src.size(); s++)
+    for (int k = 0; k < 6; k++) gvec[6 * s + k] = a[ghost_src[s]][k];
+  const int nlocal = atom->nlocal;
+  ghost_copies.scatter(6, gvec, [&](int g, const double *b) {
+    for (int k = 0; k < 6; k++) a[nlocal + g][k] = b[k];
+  });
+}
+
+/* The owner (rank, local index) of every ghost, from one forward comm at reneighboring,
+   and the plan that sends each owned atom's values to its ghost copies: one message per
+   partner rank in a single round, where LAMMPS's forward comm takes a round per swap (two
+   per split direction, passed on through corners) - what sets the cost of the implicit
+   contacts' Krylov iterations, each of which needs the ghosts' velocities twice. */
+void FixFiberStokes::plan_ghosts()
+{
+  const int nlocal = atom->nlocal, nghost = atom->nghost;
+  for (int i = 0; i < nlocal; i++) move[i][0] = comm->me, move[i][1] = i;
+  commvec = move;
+  comm_mode = COMM_VEC;
+  comm->forward_comm(this, 6);
+  std::vector<int> to(nghost);
+  for (int g = 0; g < nghost; g++) to[g] = static_cast<int>(move[nlocal + g][0]);
+  ghost_copies.plan(to);
+  std::vector<double> src;
+  ghost_copies.gather(1, [&](int g, double *b) { b[0] = move[nlocal + g][1]; }, src);
+  ghost_src.assign(src.begin(), src.end());
 }
 
 double FixFiberStokes::compute_scalar() { return cg_iterations; }

@@ -112,7 +112,12 @@ class FixFiberStokes : public Fix {
     std::vector<double> buf;
     std::vector<double *> rows;
   } slot_x, slot_load;
+  // comm_vec's forward exchange: ghosts' owners (rank), the owned source of each copy sent
+  FiberGather ghost_copies;
+  std::vector<int> ghost_src;
+  std::vector<double> gvec;
   void plan_gather();
+  void plan_ghosts();
   double **at_slots(double **a, SlotRows &s);
   void to_owned(double **a);
   FiberChain::Flow flow;
