@@ -472,16 +472,19 @@ def _model_section(scene, runs: dict, scale: dict | None = None) -> dict:
         grid = proc_grid(ranks)
         old = scale_model(n_fibers * n_seg, (side,) * 3, grid, g_old, rms_tilt)
         new = scale_model(n_fibers * n_seg, (side,) * 3, grid, g_new, rms_tilt)
+        # LAMMPS's forward or reverse comm: a message round per swap between ranks, two per split
+        # direction and more where the cutoff reaches past the neighbouring subdomain
+        swaps_old = 2 * sum(math.ceil(g_old / si) for si, p in zip(old["subdomain"], grid) if p > 1)
         n_g = gathered_fraction(offsets, new["subdomain"], grid, tilts) * new["owned"]
         table.append({"ranks": ranks, "grid": list(grid), "subdomain": new["subdomain"], "owned": new["owned"],
                       "old_ghost_cutoff": g_old, "old_ghosts": old["ghosts"],
                       # per Krylov iteration, 2 products A p: a forward comm of the ghosts' velocities, then
-                      # before the loads forward to every image and the velocities back (3 x 48 B per ghost),
-                      # after the loads to the solving ranks and the velocities back (2 x 48 B per gathered segment)
-                      "old_bytes_per_iteration": 2 * 3 * 48 * old["ghosts"], "old_rounds": 2 * 3 * old["swaps"],
+                      # before the loads forward to every image and the velocities back (3 x 48 B per ghost,
+                      # 3 LAMMPS comms), after the loads to the solving ranks and the velocities back (2 x 48 B
+                      # per gathered segment), each exchange (the ghosts' too) one round
+                      "old_bytes_per_iteration": 2 * 3 * 48 * old["ghosts"], "old_rounds": 2 * 3 * swaps_old,
                       "new_ghost_cutoff": g_new, "new_ghosts": new["ghosts"], "gathered": n_g,
-                      "new_bytes_per_iteration": 2 * (48 * new["ghosts"] + 96 * n_g),
-                      "new_rounds": 2 * (new["swaps"] + 2)})
+                      "new_bytes_per_iteration": 2 * (48 * new["ghosts"] + 96 * n_g), "new_rounds": 2 * 3})
     return {"check": check, "gathered": gathered,
             "large": {"n_fibers": n_fibers, "n_seg": n_seg, "nL3": nl3, "box_side": side, "table": table}}
 
