@@ -17,7 +17,8 @@ def main(out: Path, nsteps: int) -> None:
     side, l, b = 12.0, 0.5, 0.05
     rng = np.random.default_rng(42)
     fibers = []
-    # fibers straddling the x = 0 rank boundary and the periodic (sheared) boundaries
+    # fibers straddling the x = 0 rank boundary and the periodic (sheared) boundaries, 8 long
+    # against a ghost cutoff of 1.25 (the joints' partners): gathered on their solving ranks
     for centre in ([0.0, 0.0, 0.0], [5.8, 1.0, -2.0], [-1.0, 5.9, 3.0], [3.0, -3.0, 5.9], [-5.9, -5.5, -5.0]):
         f = from_rest_shape(8, l, b, theta_eq=0.15, phi_eq=0.1)
         from scipy.spatial.transform import Rotation
@@ -27,7 +28,7 @@ def main(out: Path, nsteps: int) -> None:
         write_data(data, fibers, Box.cube(side, triclinic=True))
     comm.Barrier()
     jt = JointType(kb=0.5, kt=0.33, theta_eq=0.1, phi_eq=0.05)
-    deck = Deck(str(data), [jt], Dynamics(eta=1.0, dt=0.01, ghost_cutoff=8.5, shear_rate=1.0))
+    deck = Deck(str(data), [jt], Dynamics(eta=1.0, dt=0.01, shear_rate=1.0))
     lmp = pyfiberlmp.lammps_instance(comm=comm)
     for c in deck.setup_commands():
         lmp.command(c)
