@@ -850,8 +850,8 @@ void FixFiberStokes::link_contacts()
    preconditioner (each fiber's own solve is exact).  Velocities are taken
    relative to the flow, which makes them the same on every image of an atom
    under Lees-Edwards.  Vectors live on owned atoms; K needs the velocities of
-   ghosts (forward comm); M needs the loads on every image of a fiber (forward
-   comm) and returns velocities on the images (reverse comm).  dF enters the
+   ghosts (comm_vec); M gathers the loads on the fibers' solving ranks and
+   returns the velocities to the owners (apply_mobility).  dF enters the
    fibers' stress and the pair virial. */
 void FixFiberStokes::solve_contacts_implicit()
 {
