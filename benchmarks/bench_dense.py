@@ -400,24 +400,20 @@ def gathered_fraction(offsets: np.ndarray, s: list[float], grid: tuple[int, int,
 
 def scale_model(n_segments: int, box: tuple[float, float, float], grid: tuple[int, int, int], g: float,
                 tilt: float = 0.0) -> dict:
-    """Owned and ghost segments per rank and the bytes each rank sends per Krylov iteration.
+    """Owned and ghost segments per rank.
 
     Segments of uniform density rho = N / V in a box of sides `box` split into a `grid` of
     subdomains of sides s_i = B_i / p_i; the ghosts of a rank are the segments within the
     ghost cutoff `g` of its subdomain, periodic images included: rho [prod(s_i + 2 g_i) -
     prod(s_i)].  In a box sheared by `tilt` = xy / ly LAMMPS widens the cutoff across the
-    tilted x planes to g_x = g sqrt(1 + tilt^2).  Per Krylov iteration each ghost costs
-    6 doubles forward (velocity increments) and 6 back (force increments): 96 bytes, in
-    2 sum_i ceil(g_i / s_i) messages each way (LAMMPS's swaps: several per direction once
-    the cutoff exceeds the subdomain)."""
+    tilted x planes to g_x = g sqrt(1 + tilt^2)."""
     rho = n_segments / math.prod(box)
     s = [b / p for b, p in zip(box, grid)]
     gs = [g * math.sqrt(1 + tilt * tilt), g, g]
     owned = rho * math.prod(s)
     ghosts = rho * (math.prod(si + 2 * gi for si, gi in zip(s, gs)) - math.prod(s))
     return {"ranks": math.prod(grid), "grid": list(grid), "subdomain": s, "ghost_cutoff": g, "owned": owned,
-            "ghosts": ghosts, "ghost_over_owned": ghosts / owned, "bytes_per_iteration": 2 * 6 * 8 * ghosts,
-            "swaps": 2 * sum(math.ceil(gi / si) for si, gi in zip(s, gs))}
+            "ghosts": ghosts, "ghost_over_owned": ghosts / owned}
 
 
 def _tilt(strain: float) -> float:
