@@ -4,7 +4,6 @@
 
 #include "fiber_gather.h"
 
-#include <cstring>
 #include <unordered_map>
 
 using namespace LAMMPS_NS;
@@ -110,11 +109,9 @@ void FiberGather::plan(const std::vector<int> &to)
   req.resize(sendproc.size() + recvproc.size());
 }
 
-void FiberGather::exchange(int width, double *own, double *slots, bool reverse)
+void FiberGather::exchange(int width, double *other, double *slots, bool reverse)
 {
   const size_t w = width;
-  if (reverse) std::memcpy(own, slots, sizeof(double) * w * nself);
-  else std::memcpy(slots, own, sizeof(double) * w * nself);
   int nreq = 0;
   // forward: own order -> slots; reverse: slots -> own order
   for (size_t q = 0; q < recvproc.size(); q++) {
@@ -126,7 +123,7 @@ void FiberGather::exchange(int width, double *own, double *slots, bool reverse)
     } else MPI_Irecv(b, c, MPI_DOUBLE, recvproc[q], GATHER_TAG, world, &req[nreq++]);
   }
   for (size_t p = 0; p < sendproc.size(); p++) {
-    double *b = own + w * sendfirst[p];
+    double *b = other + w * (sendfirst[p] - nself);
     const int c = width * sendcount[p];
     if (reverse) MPI_Irecv(b, c, MPI_DOUBLE, sendproc[p], GATHER_TAG, world, &req[nreq++]);
     else {

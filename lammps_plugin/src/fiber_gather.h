@@ -44,19 +44,22 @@ class FiberGather {
   double messages = 0.0, doubles = 0.0;
 
   // owned atoms -> slots: pack(i, buf) writes width doubles of owned atom i
+  // (own atoms straight into their slots, the others through the send buffer)
   template <class Pack> void gather(int width, Pack pack, std::vector<double> &slots)
   {
-    sbuf.resize(static_cast<size_t>(width) * order.size());
-    for (size_t p = 0; p < order.size(); p++) pack(order[p], &sbuf[width * p]);
     slots.resize(static_cast<size_t>(width) * nslot_);
+    sbuf.resize(static_cast<size_t>(width) * (order.size() - nself));
+    for (int p = 0; p < nself; p++) pack(order[p], &slots[width * p]);
+    for (size_t p = nself; p < order.size(); p++) pack(order[p], &sbuf[width * (p - nself)]);
     exchange(width, sbuf.data(), slots.data(), false);
   }
   // slots -> owned atoms: unpack(i, buf) reads width doubles for owned atom i
   template <class Unpack> void scatter(int width, const std::vector<double> &slots, Unpack unpack)
   {
-    sbuf.resize(static_cast<size_t>(width) * order.size());
+    sbuf.resize(static_cast<size_t>(width) * (order.size() - nself));
     exchange(width, sbuf.data(), const_cast<double *>(slots.data()), true);
-    for (size_t p = 0; p < order.size(); p++) unpack(order[p], &sbuf[width * p]);
+    for (int p = 0; p < nself; p++) unpack(order[p], &slots[width * p]);
+    for (size_t p = nself; p < order.size(); p++) unpack(order[p], &sbuf[width * (p - nself)]);
   }
 
  private:
@@ -69,8 +72,9 @@ class FiberGather {
   std::vector<int> sendproc, sendfirst, sendcount, recvproc, recvfirst, recvcount;
   std::vector<double> sbuf;
   std::vector<MPI_Request> req;
-  // owned-order buffer <-> slots (reverse: slots -> owned order)
-  void exchange(int width, double *own, double *slots, bool reverse);
+  // the other ranks' part: send buffer (owned order, own atoms left out) <-> slots
+  // (reverse: slots -> send buffer)
+  void exchange(int width, double *other, double *slots, bool reverse);
 };
 
 }    // namespace LAMMPS_NS
