@@ -5,6 +5,7 @@
 #include "fix_fiber_contact_history.h"
 
 #include "atom.h"
+#include "comm.h"
 #include "error.h"
 
 #include <algorithm>
@@ -12,9 +13,12 @@
 using namespace LAMMPS_NS;
 
 static constexpr int PER_ENTRY = 1 + FixFiberContactHistory::NVALUES;
+// entries per atom and pass of forward_ghosts: the forward buffers are sized
+// at init from comm_forward, a list of any length goes in several passes
+static constexpr int CHUNK = 4;
 
 FixFiberContactHistory::FixFiberContactHistory(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg)
+    Fix(lmp, narg, arg), pass(0)
 {
   if (narg != 3)
     error->all(FLERR, "fix fiber/contact/history takes no arguments; it is created by pair_style "
@@ -23,6 +27,7 @@ FixFiberContactHistory::FixFiberContactHistory(LAMMPS *lmp, int narg, char **arg
   create_attribute = 1;
   maxexchange_dynamic = 1;
   maxexchange = 1;
+  comm_forward = 1 + PER_ENTRY * CHUNK;
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
@@ -48,6 +53,45 @@ void FixFiberContactHistory::update_maxexchange()
   size_t most = 0;
   for (int i = 0; i < atom->nlocal; i++) most = std::max(most, store[i].size());
   maxexchange = 1 + PER_ENTRY * static_cast<int>(most);
+}
+
+void FixFiberContactHistory::forward_ghosts()
+{
+  int most = 0, all;
+  for (int i = 0; i < atom->nlocal; i++) most = std::max(most, static_cast<int>(store[i].size()));
+  MPI_Allreduce(&most, &all, 1, MPI_INT, MPI_MAX, world);
+  for (pass = 0; pass == 0 || pass * CHUNK < all; pass++) comm->forward_comm(this);
+}
+
+// each atom: its number of entries, then those of this pass
+int FixFiberContactHistory::pack_forward_comm(int n, int *list, double *buf, int, int *)
+{
+  int m = 0;
+  for (int k = 0; k < n; k++) {
+    const auto &entries = store[list[k]];
+    buf[m++] = static_cast<double>(entries.size());
+    const size_t end = std::min(entries.size(), static_cast<size_t>((pass + 1) * CHUNK));
+    for (size_t e = pass * CHUNK; e < end; e++) {
+      buf[m++] = ubuf(entries[e].partner).d;
+      for (int v = 0; v < NVALUES; v++) buf[m++] = entries[e].value[v];
+    }
+  }
+  return m;
+}
+
+void FixFiberContactHistory::unpack_forward_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++) {
+    const int count = static_cast<int>(buf[m++]);
+    if (pass == 0) store[i].clear();
+    for (int e = pass * CHUNK; e < std::min(count, (pass + 1) * CHUNK); e++) {
+      Entry entry;
+      entry.partner = static_cast<tagint>(ubuf(buf[m++]).i);
+      for (int v = 0; v < NVALUES; v++) entry.value[v] = buf[m++];
+      store[i].push_back(entry);
+    }
+  }
 }
 
 int FixFiberContactHistory::pack_entries(int i, double *buf) const

@@ -8,7 +8,9 @@
    touches, the partner's atom ID and the history of the pair in canonical
    orientation (lower atom ID first), so both owners of a pair hold the same
    values.  Keyed by atom IDs, the store survives neighbor rebuilds; it moves
-   with its atom between ranks and is written to restart files.
+   with its atom between ranks and is written to restart files.  On several
+   ranks forward_ghosts() copies it to the ghost atoms, where a contact that
+   crosses a joint finds the history it continues (docs/model.md section 5.3).
    See doc/pair_fiber_contact.md. */
 #ifndef FIBERLMP_FIX_FIBER_CONTACT_HISTORY_H
 #define FIBERLMP_FIX_FIBER_CONTACT_HISTORY_H
@@ -43,12 +45,18 @@ class FixFiberContactHistory : public Fix {
   int maxsize_restart() override;
   double memory_usage() override;
 
-  // contacts of local atom i, rewritten by the pair style every step
+  // contacts of local atom i, rewritten by the pair style every step; of
+  // ghost atom i after forward_ghosts()
   std::vector<std::vector<Entry>> store;
   // keep Comm::exchange buffers large enough for the longest list
   void update_maxexchange();
+  // copies the owners' stores to the ghost atoms (collective; several ranks only)
+  void forward_ghosts();
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
 
  private:
+  int pass;    // forward_ghosts sends the entries in passes of CHUNK (fixed comm buffers)
   int pack_entries(int, double *) const;
   int unpack_entries(int, const double *);
 };

@@ -303,7 +303,13 @@ void PairFiberContact::compute(int eflag, int vflag)
   ncontact.assign(atom->nlocal, 0);
   links.clear();
   if (link_flag) link_first.assign(atom->nlocal, 0);
-  std::vector<FixFiberContactHistory::Entry> fresh;
+  // the history is read from the last step's store (a contact crossing a
+  // joint reads its neighbour's, on a ghost when on another rank) and written
+  // to next, swapped in at the end
+  if (history) {
+    if (comm->nprocs > 1) history->forward_ghosts();
+    if (next.size() < static_cast<size_t>(atom->nlocal)) next.resize(atom->nlocal);
+  }
 
   const int inum = list->inum;
   const int *ilist = list->ilist, *numneigh = list->numneigh;
@@ -312,8 +318,7 @@ void PairFiberContact::compute(int eflag, int vflag)
     const int i = ilist[ii];
     double pi[3];
     quat_axis(quat[i], pi);
-    fresh.clear();
-    const auto *stored = history ? &history->store[i] : nullptr;
+    if (history) next[i].clear();
     if (link_flag) link_first[i] = static_cast<int>(links.size());
     const int *jlist = firstneigh[i];
     for (int jj = 0; jj < numneigh[i]; jj++) {
@@ -342,6 +347,8 @@ void PairFiberContact::compute(int eflag, int vflag)
       const auto cp = FiberGeometry::closest_points(r, pa, hl[a], pb, hl[b]);
       const double h = cp.dist - (radius[a] + radius[b]);
       if (!lw.normal.active(h)) continue;
+      // near a joint the neighbouring segment may hold this contact
+      if (!holds_contact(a, cp.s, b) || !holds_contact(b, cp.t, a)) continue;
 
       double n[3];
       if (cp.dist > 0.0) {
@@ -363,12 +370,11 @@ void PairFiberContact::compute(int eflag, int vflag)
       const double arm_b[3] = {cp.t * pb[0], cp.t * pb[1], cp.t * pb[2]};
       double ft_mag = 0.0, stick = 0.0, ft[3] = {0.0, 0.0, 0.0};
       if (lw.tangential.active()) {
-        FixFiberContactHistory::Entry e{tag[j], {0.0, 0.0, 0.0, 1.0}};
-        for (const auto &old : *stored)
-          if (old.partner == tag[j]) {
-            e = old;
-            break;
-          }
+        Entry e{tag[j], {0.0, 0.0, 0.0, 1.0}};
+        if (const Entry *old = find_entry(i, tag[j]))
+          e = *old;
+        else
+          handed_over(i, j, e);
         double wa[3], wb[3], vrel[3];
         cross(omega[a], arm_a, wa);
         cross(omega[b], arm_b, wb);
@@ -377,7 +383,7 @@ void PairFiberContact::compute(int eflag, int vflag)
         for (int k = 0; k < 3; k++) fa[k] += ft[k];
         ft_mag = norm(ft);
         stick = e.value[3];
-        fresh.push_back(e);
+        next[i].push_back(e);
       }
 
       const double sign = first ? 1.0 : -1.0;
@@ -421,9 +427,99 @@ void PairFiberContact::compute(int eflag, int vflag)
         }
       }
     }
-    if (history) history->store[i].swap(fresh);
   }
-  if (history) history->update_maxexchange();
+  if (history) {
+    for (int ii = 0; ii < inum; ii++) history->store[ilist[ii]].swap(next[ilist[ii]]);
+    history->update_maxexchange();
+  }
+}
+
+static constexpr double JOINT_TOL = 1e-9;    // a closest point this close (relative) to a segment end is at it
+
+bool PairFiberContact::holds_contact(int u, double s, int v) const
+{
+  const double l = atom->dvector[hl_index][u];
+  if (std::fabs(s) < l * (1.0 - JOINT_TOL)) return true;
+  const int side = s > 0.0 ? 1 : -1;
+  const int w = joint_neighbor(u, side);
+  double sw;
+  if (w < 0 || !touches(w, v, sw)) return true;
+  // w's end at the joint is at -side l_w
+  const bool w_at_joint = -side * sw >= atom->dvector[hl_index][w] * (1.0 - JOINT_TOL);
+  return w_at_joint && atom->tag[u] < atom->tag[w];
+}
+
+int PairFiberContact::joint_neighbor(int u, int side) const
+{
+  const int m = atom->map(atom->tag[u] + side);
+  if (m < 0 || atom->molecule[m] != atom->molecule[u]) return -1;
+  return domain->closest_image(u, m);
+}
+
+bool PairFiberContact::touches(int w, int v, double &sw) const
+{
+  const tagint *tag = atom->tag;
+  if (tag[w] == tag[v] || self_excluded(w, v)) return false;
+  // bonded within the fiber (1-2, 1-3, 1-4 along the chain) with special weight 0
+  const tagint apart = tag[w] > tag[v] ? tag[w] - tag[v] : tag[v] - tag[w];
+  if (atom->molecule[w] == atom->molecule[v] && apart <= 3 && force->special_lj[apart] == 0.0) return false;
+  double **x = atom->x, **quat = atom->quat;
+  const double *hl = atom->dvector[hl_index], *radius = atom->radius;
+  const bool first = tag[w] < tag[v];
+  const int a = first ? w : v, b = first ? v : w;
+  double pa[3], pb[3];
+  quat_axis(quat[a], pa);
+  quat_axis(quat[b], pb);
+  const double r[3] = {x[a][0] - x[b][0], x[a][1] - x[b][1], x[a][2] - x[b][2]};
+  const auto cp = FiberGeometry::closest_points(r, pa, hl[a], pb, hl[b]);
+  if (!law(atom->type[a], atom->type[b]).normal.active(cp.dist - radius[a] - radius[b])) return false;
+  sw = first ? cp.s : cp.t;
+  return true;
+}
+
+// the last step's history of the pair (x, partner), from x's store: local, or
+// the ghost copy on several ranks (in serial a ghost is an image of a local atom)
+const PairFiberContact::Entry *PairFiberContact::find_entry(int x, tagint partner) const
+{
+  if (x >= atom->nlocal) {
+    const int m = atom->map(atom->tag[x]);
+    if (m >= 0 && m < atom->nlocal)
+      x = m;
+    else if (comm->nprocs == 1)
+      return nullptr;
+  }
+  for (const auto &e : history->store[x])
+    if (e.partner == partner) return &e;
+  return nullptr;
+}
+
+/* The pair (i, j) has no history.  If one of its segments u has a neighbour w
+   whose closest point to the partner v is at their joint, the contact was w's
+   at the last step and has moved across the joint: it keeps w's spring and
+   state (the same axis point, continuous).  The lower ID's joints first, so
+   that both owners of the pair choose alike. */
+bool PairFiberContact::handed_over(int i, int j, Entry &e) const
+{
+  const tagint *tag = atom->tag;
+  const double *hl = atom->dvector[hl_index];
+  const int lower = tag[i] < tag[j] ? i : j, higher = lower == i ? j : i;
+  for (const int u : {lower, higher}) {
+    const int v = u == i ? j : i;
+    for (const int side : {-1, 1}) {
+      const int w = joint_neighbor(u, side);
+      double sw;
+      if (w < 0 || !touches(w, v, sw) || -side * sw < hl[w] * (1.0 - JOINT_TOL)) continue;
+      const Entry *old = find_entry(w, tag[v]);
+      if (!old) old = find_entry(v, tag[w]);
+      if (!old) continue;
+      // the spring is stored lower ID first
+      const double flip = (tag[w] < tag[v]) == (tag[u] < tag[v]) ? 1.0 : -1.0;
+      for (int k = 0; k < 3; k++) e.value[k] = flip * old->value[k];
+      e.value[3] = old->value[3];
+      return true;
+    }
+  }
+  return false;
 }
 
 void PairFiberContact::write_restart(FILE *fp)

@@ -12,6 +12,7 @@
 
 #include "contact_normal.h"
 #include "contact_tangential.h"
+#include "fix_fiber_contact_history.h"
 
 #include <set>
 #include <utility>
@@ -101,6 +102,23 @@ class PairFiberContact : public Pair {
   void allocate();
   std::set<std::pair<tagint, tagint>> self_pairs;    // (lower, higher) atom IDs
   void build_self_exclusions();
+
+  /* One contact near a joint acts once (docs/model.md section 5.1).  Segment u,
+     whose closest point to v is at s, holds the contact unless s is at a joint
+     and the neighbour w across it touches v too with its closest point away
+     from the joint (w holds it) or also at the joint (the lower ID holds it). */
+  bool holds_contact(int u, double s, int v) const;
+  // u's chain neighbour at the end of sign side (the joint with ID +-1 of the
+  // fiber), as its image nearest u; -1 at a free end
+  int joint_neighbor(int u, int side) const;
+  // whether w and v are a contact pair within h_cut; sw: the closest point on w
+  bool touches(int w, int v, double &sw) const;
+  // a new contact that has just crossed a joint continues with the history of
+  // the pair it comes from (its values into e); false if there is none
+  using Entry = FixFiberContactHistory::Entry;
+  bool handed_over(int i, int j, Entry &e) const;
+  const Entry *find_entry(int x, tagint partner) const;
+  std::vector<std::vector<Entry>> next;    // the history being written this step
   template <class Visit> void for_each_neighbor_gap(Visit visit) const;
 };
 
