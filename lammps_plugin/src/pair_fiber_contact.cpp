@@ -451,7 +451,9 @@ bool PairFiberContact::holds_contact(int u, double s, int v) const
 
 int PairFiberContact::joint_neighbor(int u, int side) const
 {
-  const int m = atom->map(atom->tag[u] + side);
+  const tagint t = atom->tag[u] + side;
+  if (t < 1 || t > atom->map_tag_max) return -1;    // atom->map does not check its range
+  const int m = atom->map(t);
   if (m < 0 || atom->molecule[m] != atom->molecule[u]) return -1;
   return domain->closest_image(u, m);
 }

@@ -84,7 +84,8 @@ def test_adjacent_segments_excluded_and_distant_ones_of_a_fiber_interact(tmp_pat
     # a U of 5 segments with a short base (half-length c): the legs face each other
     # across the gap 2c - 2b.  Segments 2 and 4 sit at that gap in the straight rest
     # shape as well (two apart across the base): excluded (docs/model.md section 5.1);
-    # 1 faces 5 along its length and touches 4 (2 touches 5) at its end
+    # 1 faces 5 along its length.  1 touches 4 (2 touches 5) only at the joints 1-2
+    # and 4-5, the end of that same line contact: 5 (1) holds it, not counted twice
     l, c, b = 1.0, 0.3, 0.27
     q = Rotation.from_rotvec(np.pi / 2 * np.array([[0, 1, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0], [0, -1, 0]]))
     centres = np.array([[-2 * l, 0.0, 0.0], [0.0, 0.0, 0.0], [l, c, 0.0], [0.0, 2 * c, 0.0], [-2 * l, 2 * c, 0.0]])
@@ -97,13 +98,12 @@ def test_adjacent_segments_excluded_and_distant_ones_of_a_fiber_interact(tmp_pat
     lmp.command("run 0 post no")
     rows = np.array(lmp.numpy.extract_compute("c", 2, 2)).reshape(-1, 6)
     fn = F0 * np.exp(-ALPHA * (2 * c - 2 * b))
-    assert sorted(map(tuple, rows[:, :2].astype(int))) == [(1, 4), (1, 5), (2, 5)]
+    assert sorted(map(tuple, rows[:, :2].astype(int))) == [(1, 5)]
     assert np.allclose(rows[:, 2], 2 * c - 2 * b, rtol=1e-12) and np.allclose(rows[:, 3], fn, rtol=1e-12)
     order = np.argsort(np.asarray(lmp.numpy.extract_atom("id"))[:5])
-    assert np.array_equal(np.asarray(lmp.numpy.extract_compute("n", 1, 1))[:5][order], [2, 1, 0, 1, 2])
+    assert np.array_equal(np.asarray(lmp.numpy.extract_compute("n", 1, 1))[:5][order], [1, 0, 0, 0, 1])
     f = local_by_id(lmp, "f")
-    assert np.allclose(f, [[0, -2 * fn, 0], [0, -fn, 0], [0, 0, 0], [0, fn, 0], [0, 2 * fn, 0]], rtol=0,
-                       atol=1e-12 * fn)
+    assert np.allclose(f, [[0, -fn, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0], [0, fn, 0]], rtol=0, atol=1e-12 * fn)
 
 
 # ---------------------------------------------------------------- dynamics

@@ -42,14 +42,17 @@ def test_fiber_at_rest_does_not_touch_itself(tmp_path, n, bend, twist):
 def test_folded_fiber_touches_itself(tmp_path):
     """A hairpin: two straight legs of 2l = 0.09 mm segments 0.09 mm apart (gap 10 um
     < h_cut), joined by one segment; the rest shape is straight.  Only the pairs the
-    rest shape brings close (at most 2 apart along the chain) are excluded."""
+    rest shape brings close (at most 2 apart along the chain) are excluded: each leg
+    segment but the last faces one of the other leg along its length (the last pair is
+    two apart across the bend).  Where two legs' joints face each other the segments
+    also touch end to end, the end of those line contacts: counted once (section 5.1)."""
     m, step = 8, 0.09
     leg = [(step * k, 0.0, 0.0) for k in range(m + 1)]
     back = [(step * (m - k), step, 0.0) for k in range(m + 1)]
     fiber = from_points(np.array(leg + back), B)
     n = fiber.n_seg
     rows = contacts_at_rest(tmp_path, fiber, JointType(1.0, 1.0))
-    assert len(rows) > m
+    assert len(rows) == m - 1
     pairs = {tuple(sorted((int(r[0]) - 1, int(r[1]) - 1))) for r in rows}
     excluded = set(self_contact_exclusions(fiber.half_length, B, 0.0, 0.0, H))
     assert pairs and not pairs & excluded
