@@ -333,8 +333,8 @@ def _sample(fs: FiberSystem, n_seg: int) -> tuple[float, float, int, bool]:
     # closest point r - e u of the axis to the fixed fiber's axis (the y axis)
     e = (r[0] * u[0] + r[2] * u[2]) / (u[0] ** 2 + u[2] ** 2)
     rows = fs.contact_rows()
-    # the fiber slides when none of its contacts sticks: where the contact crosses a
-    # joint, the two segments' contacts share the load and one may slip alone
+    # the fiber slides when none of its contacts sticks (one contact near a joint is
+    # one contact, docs/model.md section 5.1)
     return math.atan2(-u[2], u[0]), float(e), len(rows), bool(len(rows) and np.all(rows[:, 5] == 0))
 
 
