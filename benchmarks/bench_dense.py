@@ -29,9 +29,9 @@ SECTIONS = ("Pair", "Bond", "Neigh", "Comm", "Modify", "Output", "Other")
 
 def _deck(folder: Path, dt: float, fix_extra: str) -> list[str]:
     """The scene's setup commands with its step replaced and keywords added to fix fiber/stokes."""
-    system = load_scene(SCENE).system()
-    write_data(folder / "floc.data", system.fibers, system.box, n_bond_types=len(system.joint_types))
-    cmds = system.program.deck.setup_commands()
+    build = load_scene(SCENE).build()
+    write_data(folder / "floc.data", build.fibers, build.box, n_bond_types=len(build.joint_types))
+    cmds = build.program.deck.setup_commands()
     out = []
     for c in cmds:
         if c.startswith("read_data"):

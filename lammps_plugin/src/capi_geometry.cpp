@@ -24,4 +24,13 @@ double fibercore_segment_gap(const double xi[3], const double pi[3], double li, 
   }
   return c.dist - (bi + bj);
 }
+
+/* 1 if the pair's early rejection (FiberGeometry::farther_than) finds the
+   axes farther apart than d, else 0. */
+int fibercore_segments_farther_than(const double xi[3], const double pi[3], double li, const double xj[3],
+                                    const double pj[3], double lj, double d)
+{
+  const double r[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
+  return FiberGeometry::farther_than(r, pi, li, pj, lj, d) ? 1 : 0;
+}
 }

@@ -103,6 +103,31 @@ inline Closest closest_points(const double r[3], const double pi[3], double li,
   return best;
 }
 
+/* True only if the axes are farther apart than d (r, p, l as in closest_points):
+   a pair it accepts needs no closest_points, most neighbor pairs of a
+   suspension are rejected here for a few flops.  Lower bounds of the axis
+   distance: the distance of the two lines |r.(pi x pj)| / |pi x pj|, where
+   the axes are not nearly parallel (|pi x pj|^2 > 1e-6: its rounding is then
+   below 1e-12 relative), and the distance of one segment's centre from the
+   other segment less its half-length.  The bounds must beat d by 1e-9
+   relative, far beyond their rounding, so that no pair within d is lost. */
+inline bool farther_than(const double r[3], const double pi[3], double li, const double pj[3], double lj,
+                         double d)
+{
+  const double dm = d * (1.0 + 1e-9);
+  const double n[3] = {pi[1] * pj[2] - pi[2] * pj[1], pi[2] * pj[0] - pi[0] * pj[2], pi[0] * pj[1] - pi[1] * pj[0]};
+  const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+  const double rn = r[0] * n[0] + r[1] * n[1] + r[2] * n[2];
+  if (nn > 1e-6 && rn * rn > dm * dm * nn) return true;
+  // xj from segment i: (xi + s pi) - xj = r + s pi at s = clamp(-pi.r)
+  const double s = clamp(-(pi[0] * r[0] + pi[1] * r[1] + pi[2] * r[2]), -li, li);
+  const double q[3] = {r[0] + s * pi[0], r[1] + s * pi[1], r[2] + s * pi[2]};
+  if (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] > (dm + lj) * (dm + lj)) return true;
+  const double t = clamp(pj[0] * r[0] + pj[1] * r[1] + pj[2] * r[2], -lj, lj);
+  const double u[3] = {r[0] - t * pj[0], r[1] - t * pj[1], r[2] - t * pj[2]};
+  return u[0] * u[0] + u[1] * u[1] + u[2] * u[2] > (dm + li) * (dm + li);
+}
+
 }    // namespace FiberGeometry
 
 #endif

@@ -326,12 +326,13 @@ void PairFiberContact::compute(int eflag, int vflag)
       // special weight 0 (adjacent segments, special_bonds lj 0 1 1): no contact
       if (special_lj[sbmask(j)] == 0.0) continue;
       j &= NEIGHMASK;
-      if (tag[j] == tag[i]) continue;    // a periodic image of the segment itself
-      if (self_excluded(i, j)) continue;    // the fiber's own shape at rest, not contact
       const Law &lw = law(type[i], type[j]);
       const double rij[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+      // bounding spheres first: most neighbor pairs end here
       const double reach = hl[i] + hl[j] + radius[i] + radius[j] + lw.normal.hcut;
       if (dot(rij, rij) >= reach * reach) continue;
+      if (tag[j] == tag[i]) continue;    // a periodic image of the segment itself
+      if (self_excluded(i, j)) continue;    // the fiber's own shape at rest, not contact
 
       // both owners of a pair evaluate it in the same orientation (lower
       // atom ID first), so they agree on the geometry and the history
@@ -344,6 +345,7 @@ void PairFiberContact::compute(int eflag, int vflag)
         pb[k] = first ? pj[k] : pi[k];
       }
       const double r[3] = {x[a][0] - x[b][0], x[a][1] - x[b][1], x[a][2] - x[b][2]};
+      if (FiberGeometry::farther_than(r, pa, hl[a], pb, hl[b], radius[a] + radius[b] + lw.normal.hcut)) continue;
       const auto cp = FiberGeometry::closest_points(r, pa, hl[a], pb, hl[b]);
       const double h = cp.dist - (radius[a] + radius[b]);
       if (!lw.normal.active(h)) continue;
