@@ -32,7 +32,7 @@ static const char *HISTORY_ID = "FIBER_CONTACT_HISTORY";
 static constexpr int NLAW = 6;    // F0 a h_cut mu_s mu_k kt
 
 PairFiberContact::PairFiberContact(LAMMPS *lmp) :
-    Pair(lmp), record_flag(0), link_flag(0), nrow(0), cut_user(0.0), cut_auto(0.0), hl_index(-1), history(nullptr)
+    Pair(lmp), record_flag(0), link_flag(0), nrow(0), cut_user(0.0), cut_auto(0.0), hl_max(0.0), hl_index(-1), history(nullptr)
 {
   // contact forces act at the contact points and only on owned atoms (full
   // list): the virial is tallied per pair, not from f.r
@@ -147,6 +147,7 @@ void PairFiberContact::init_style()
       hcutmax = std::max(hcutmax, law(i, j).normal.hcut);
       friction = friction || law(i, j).tangential.active();
     }
+  hl_max = global[0];
   cut_auto = 2.0 * global[0] + 2.0 * global[1] + hcutmax;
   if (cut_user > 0.0 && cut_user < cut_auto)
     error->all(FLERR, "pair_style fiber/contact: cutoff {} is too short for the segments: contacts "
@@ -457,7 +458,17 @@ int PairFiberContact::joint_neighbor(int u, int side) const
   if (t < 1 || t > atom->map_tag_max) return -1;    // atom->map does not check its range
   const int m = atom->map(t);
   if (m < 0 || atom->molecule[m] != atom->molecule[u]) return -1;
-  return domain->closest_image(u, m);
+  const int w = domain->closest_image(u, m);
+  // the image at the joint must be on this rank (a ghost's neighbour may lie beyond the ghost cutoff)
+  double **x = atom->x;
+  const double *hl = atom->dvector[hl_index];
+  const double d[3] = {x[w][0] - x[u][0], x[w][1] - x[u][1], x[w][2] - x[u][2]};
+  if (dot(d, d) > 4.0 * (hl[u] + hl[w]) * (hl[u] + hl[w]))
+    error->one(FLERR, "pair_style fiber/contact: segment {} touches a fiber near its joint with segment {}, "
+               "whose image at the joint is not on this rank at step {}: use 'comm_modify cutoff {:.6g}' "
+               "(pair cutoff + neighbor skin + 2 max(hl)) or larger", atom->tag[u], t, update->ntimestep,
+               (cut_user > 0.0 ? cut_user : cut_auto) + neighbor->skin + 2.0 * hl_max);
+  return w;
 }
 
 bool PairFiberContact::touches(int w, int v, double &sw) const

@@ -94,6 +94,7 @@ class PairFiberContact : public Pair {
   int nrow;                 // ntypes + 1
   double cut_user;          // 0: cutoff from the segment sizes
   double cut_auto;
+  double hl_max;            // largest segment half-length (at init)
   int hl_index;
   class FixFiberContactHistory *history;
 
