@@ -4,10 +4,46 @@ from __future__ import annotations
 import MDAnalysis as mda
 import numpy as np
 
-from ..placement import plugin_segment_gap, segment_gaps
+import ctypes
+
+from ..placement import segment_gaps
 from .base import FiberAnalysis
 
 _ROWS = 256    # segments per block of the pre-screen, to bound its memory (rows x n x 3 doubles)
+_JOINT_TOL = 1e-9    # pair_fiber_contact.cpp: a closest point this close (relative) to an end is at it
+
+
+def _gap_and_arms(xi, pi, li, bi, xj, pj, lj, bj) -> tuple[float, float, float]:
+    """The plugin's gap (``fibercore_segment_gap``) and the axial coordinates s, t of
+    the closest points on i and j; ``xj`` is the image to use."""
+    from .._runtime import fibercore
+
+    f = fibercore().fibercore_segment_gap
+    f.restype = ctypes.c_double
+    vec = ctypes.c_double * 3
+    ci, cj = vec(), vec()
+    h = f(vec(*xi), vec(*pi), ctypes.c_double(li), ctypes.c_double(bi), vec(*xj), vec(*pj), ctypes.c_double(lj),
+          ctypes.c_double(bj), ci, cj)
+    return h, float(np.dot(np.array(ci[:]) - xi, pi)), float(np.dot(np.array(cj[:]) - xj, pj))
+
+
+def _holds(u, xu, s, v, xv, x, axes, hl, radius, bonded, box, inv, h_cut) -> bool:
+    """The plugin's joint rule (docs/model.md section 5.1): segment u (at image xu),
+    whose closest point to v (at xv) is at s, holds the contact unless s is at a joint
+    and the neighbour w across it touches v with its closest point away from the joint,
+    or at it too with w the lower index."""
+    if abs(s) < hl[u] * (1 - _JOINT_TOL):
+        return True
+    side = 1 if s > 0 else -1
+    w = u + side
+    if not 0 <= w < len(x) or not bonded[min(u, w)]:
+        return True
+    if w == v or (abs(w - v) == 1 and bonded[min(w, v)]):
+        return True    # w and v are no contact pair
+    d = x[w] - xu
+    h, sw, _ = _gap_and_arms(xu + d - box @ np.round(inv @ d), axes[w], hl[w], radius[w], xv, axes[v], hl[v],
+                             radius[v])
+    return h >= h_cut or (-side * sw >= hl[w] * (1 - _JOINT_TOL) and u < w)
 
 
 def contact_pairs(x: np.ndarray, axes: np.ndarray, hl: np.ndarray, radius: np.ndarray, bonded: np.ndarray,
@@ -17,7 +53,8 @@ def contact_pairs(x: np.ndarray, axes: np.ndarray, hl: np.ndarray, radius: np.nd
     A contact is a pair whose surface gap ``h`` (``fibercore_segment_gap``, the
     plugin's kernel, with the minimum image of j in the tilted box) is below
     ``h_cut``; adjacent segments of a fiber (a bond between them, special weight 0)
-    are never in contact, other segments of the same fiber can be.
+    are never in contact, other segments of the same fiber can be.  One contact near
+    a joint counts once (the plugin's joint rule, docs/model.md section 5.1).
 
     Parameters
     ----------
@@ -54,8 +91,9 @@ def contact_pairs(x: np.ndarray, axes: np.ndarray, hl: np.ndarray, radius: np.nd
                 continue
             d = x[j] - x[i]
             xj = x[i] + d - box @ np.round(inv @ d)
-            h = plugin_segment_gap(x[i], axes[i], hl[i], radius[i], xj, axes[j], hl[j], radius[j])
-            if h < h_cut:
+            h, si, tj = _gap_and_arms(x[i], axes[i], hl[i], radius[i], xj, axes[j], hl[j], radius[j])
+            if h < h_cut and all(_holds(u, xu, su, v, xv, x, axes, hl, radius, bonded, box, inv, h_cut)
+                                 for u, xu, su, v, xv in ((i, x[i], si, j, xj), (j, xj, tj, i, x[i]))):
                 found.append((i, j))
                 gaps.append(h)
     return np.array(found, dtype=int).reshape(-1, 2), np.array(gaps)
