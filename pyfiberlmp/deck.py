@@ -23,21 +23,24 @@ def num(x: float) -> str:
 
 
 def ghost_cutoff(longest: float, skin: float) -> float:
-    """The ghost cutoff (``comm_modify cutoff``) of fibers at most ``longest`` long with
-    neighbor ``skin``: fix fiber/stokes solves each fiber on the rank of its first
-    segment, so every fiber must be whole among that rank's local and ghost atoms,
-    also after its segments moved by up to a skin each way."""
+    """The ghost cutoff of fibers at most ``longest`` long with neighbor ``skin`` on more
+    than one rank, which fix fiber/stokes sets itself at init: it solves each fiber on
+    the rank of its first segment, so every fiber must be whole among that rank's local
+    and ghost atoms, also after its segments moved by up to a skin each way.  One rank
+    needs no such shell (docs/model.md section 4.7)."""
     return 1.05 * longest + 2 * skin
 
 
 @dataclass(frozen=True)
 class Dynamics:
-    """What fix fiber/stokes and the box deformation need, with the ghost cutoff and
-    the neighbor skin that the fix's whole-fiber solve sets (see :func:`ghost_cutoff`)."""
+    """What fix fiber/stokes and the box deformation need, and the neighbor skin.  A
+    ``ghost_cutoff`` given is written as ``comm_modify cutoff``; by default the pair's
+    cutoff sets the ghost shell and fix fiber/stokes raises it on several ranks to what
+    its whole-fiber solve needs (see :func:`ghost_cutoff`)."""
 
     eta: float
     dt: float
-    ghost_cutoff: float
+    ghost_cutoff: float | None = None
     shear_rate: float = 0.0          # fix deform xy erate, Lees-Edwards images
     implicit: bool = True
     order: int = 2                   # 1: first-order steps; 2: second order for the motion in the flow
@@ -50,8 +53,13 @@ class Dynamics:
     def __post_init__(self) -> None:
         check(self.drag in ("segment", "fiber"), "Dynamics.drag", f"must be 'segment' or 'fiber', got {self.drag!r}")
         for name in ("eta", "dt", "ghost_cutoff"):
-            check(getattr(self, name) > 0, f"Dynamics.{name}", f"must be > 0, got {getattr(self, name)}")
+            value = getattr(self, name)
+            check(value is None and name == "ghost_cutoff" or value > 0, f"Dynamics.{name}",
+                  f"must be > 0, got {value}")
         check(self.order in (1, 2), "Dynamics.order", f"must be 1 or 2, got {self.order}")
+
+
+CONTACT_SCHEMES = ("explicit", "implicit")
 
 
 @dataclass(frozen=True)
@@ -59,7 +67,11 @@ class Contacts:
     """Segment contacts of ``pair_style fiber/contact``: repulsion ``F0 exp(-a h)``
     for gaps ``h < h_cut``, Coulomb friction ``mu_s >= mu_k`` through a tangential
     spring of stiffness ``kt`` (needed only with friction).  Reduced scenes: F0 in
-    eta0 gammadot L^2, a in 1/L, h_cut in L, kt in eta0 gammadot L; SI: N, 1/m, m, N/m."""
+    eta0 gammadot L^2, a in 1/L, h_cut in L, kt in eta0 gammadot L; SI: N, 1/m, m, N/m.
+    ``scheme``: the contact forces of the start of the step (``explicit``, the reference
+    path) or of its end, solved across fibers (``implicit``: fix fiber/stokes ``contacts
+    implicit``, first order); ``tol``: the implicit solver's relative residual (default
+    fix fiber/stokes's)."""
 
     F0: float
     a: float
@@ -67,12 +79,23 @@ class Contacts:
     mu_s: float = 0.0
     mu_k: float = 0.0
     kt: float = 0.0
+    scheme: str = "explicit"
+    tol: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("F0", "a", "h_cut"):
             check(getattr(self, name) > 0, name, f"must be > 0, got {getattr(self, name)}")
         check(0 <= self.mu_k <= self.mu_s, "mu_k", f"must be in [0, mu_s], got mu_s={self.mu_s}, mu_k={self.mu_k}")
         check(not self.mu_s > 0 or self.kt > 0, "kt", f"must be > 0 with friction (mu_s = {self.mu_s}), got {self.kt}")
+        check(self.scheme in CONTACT_SCHEMES, "scheme",
+              f"must be {' or '.join(map(repr, CONTACT_SCHEMES))}, got {self.scheme!r}")
+        if self.tol is not None:
+            check(self.implicit, "tol", "is the implicit solver's tolerance: give it with scheme = 'implicit'")
+            check(0 < self.tol < 1, "tol", f"must be in (0, 1), got {self.tol}")
+
+    @property
+    def implicit(self) -> bool:
+        return self.scheme == "implicit"
 
     def commands(self) -> list[str]:
         law = (self.F0, self.a, self.h_cut, self.mu_s, self.mu_k) + ((self.kt,) if self.mu_s > 0 else ())
@@ -101,8 +124,7 @@ class Deck:
         check(len(self.boundary.split()) == 3 and set(self.boundary.split()) <= {"p", "f", "m"}, "Deck.boundary",
               f"must be three of p, f, m, got {self.boundary!r}")
         segments = "fix Segments all property/atom d_hl d_qw d_qx d_qy d_qz ghost yes"
-        # segments of one fiber must all be present where it is solved
-        comm = f"comm_modify vel yes cutoff {num(d.ghost_cutoff)}"
+        comm = "comm_modify vel yes" + ("" if d.ghost_cutoff is None else f" cutoff {num(d.ghost_cutoff)}")
         if restart_file is None:
             # bond_style first, so that data files with Bond Coeffs (write_data) read too
             cmds = [f"units {self.units}", "atom_style bpm/sphere", f"boundary {self.boundary}", "newton on", comm, segments,
@@ -121,10 +143,17 @@ class Deck:
         if d.shear_rate:
             cmds.append(f"fix shear all deform 1 xy erate {num(d.shear_rate)} remap v flip yes")
         fix = f"fix dyn all fiber/stokes {num(d.eta)}"
+        implicit_contacts = self.contacts is not None and self.contacts.implicit
+        # fix fiber/stokes solves implicit contacts in first-order steps only
+        order = 1 if implicit_contacts else d.order
         if not d.implicit:
             fix += " implicit no"
-        if d.order != 2:
-            fix += f" order {int(d.order)}"
+        if order != 2:
+            fix += f" order {int(order)}"
+        if implicit_contacts:
+            fix += " contacts implicit"
+            if self.contacts.tol is not None:
+                fix += f" tol {num(self.contacts.tol)}"
         if d.drag != "segment":
             fix += f" drag {d.drag}"
         if any(d.flow):

@@ -12,6 +12,7 @@
 
 #include "fiber_chain_solve.h"
 #include "fiber_drag.h"
+#include "pair_fiber_contact.h"
 
 #include <vector>
 
@@ -104,6 +105,8 @@ class FixFiberStokes : public Fix {
   // (pair fiber/contact's links), solved for with the fibers' velocities by
   // BiCGStab preconditioned by each fiber's own solve
   int contact_implicit, cg_maxiter, cg_iterations;
+  bigint cg_fallbacks = 0;                             // linearly implicit steps (Newton gave up)
+  std::vector<PairFiberContact::Link> start_links;      // the links as the pair made them this step
   double cg_tol;
   class PairFiberContact *cpair;
   double **kry[9];              // per atom, 6 each: the Krylov vectors, V0
@@ -114,11 +117,12 @@ class FixFiberStokes : public Fix {
   void check_ghost_cutoff();
   void update_joint_types();
   void solve_fibers();
+  void unwrap_next(int prev, const double rprev[3], int j, double r[3]) const;
   void solve_one(FiberWork &, tagint mol, int head);
   void finish_one(FiberWork &);
   void link_contacts();
   void solve_contacts_implicit();
-  int relinearize(double **x, bool jam);
+  void relinearize(double **x, bool jam, double ftol);
   void contact_stiffness(double **p, double **out, bool with_flow);
   void apply_mobility(double **r, double **out);
   void comm_vec(double **a, bool reverse);

@@ -9,7 +9,6 @@ from pathlib import Path
 
 import pytest
 
-from pyfiberlmp import star_floc
 from pyfiberlmp.cli import main
 from pyfiberlmp.model import SegmentDrag
 from pyfiberlmp.scenes import load_scene
@@ -27,7 +26,7 @@ def test_check_star_prints_its_derived_step_and_limits(capsys):
     c = tomllib.loads((INPUTS / "star_floc.toml").read_text())["floc"]
     b, l = 1 / (2 * c["aspect_ratio"]), 1 / (2 * c["n_seg"])
     d = SegmentDrag.of(1.0, l, b)
-    preload = star_floc.weave(load_scene(INPUTS / "star_floc.toml").floc).preload
+    preload = load_scene(INPUTS / "star_floc.toml").weave.preload    # star_floc.weave of the scene's floc
     # dt k mobility = stability for the stiffer spring, k = F / (min(decay, slack) b),
     # mobility of a free segment's end, F at least the viscous scale 1
     force = max(float(preload.max()), 1.0)
@@ -54,6 +53,16 @@ def test_check_handsheet_prints_both_stages_and_the_piston(capsys):
         assert f"{stage}: dt {dt:g} <= {10 * d.zt_par / c['kt']:.4g}: the friction spring" in out
     # the piston's drag is 2 dt a load: dt a load / drag = 1/2 under every load
     assert "formation: piston dt a load / drag = 0.5 < 1" in out
+    # a fiber landing at the free fall speed 0.5 / (dt a) on one segment end: its whole drag
+    # n_seg zt_perp U at the end's mobility 1 / zt_perp + l^2 / zr_perp, times dt a
+    landing = 0.5 * f["n_seg"] * d.zt_perp * (1 / d.zt_perp + l**2 / d.zr_perp)
+    assert f"dt a F_N / zeta_end = {landing:.3g} (stable below 2" in out
+    # the first press: the piston falls from 2 zeta to the height of phi, dD/dt = M / (drag + sum zeta D / H)
+    scene = load_scene(INPUTS / "handsheet.toml")
+    H, M = 2 * s["zeta"], fr["load"]
+    T = H - scene.n_fibers * math.pi * b**2 / (s["zeta"]**2 * s["phi"])
+    drag, drags = fr["dt"] * c["a"] * M / 0.5, scene.n_fibers * f["n_seg"] * d.zt_perp
+    assert f"drains in about {(drag * T + drags * T**2 / (2 * H)) / (M * fr['dt']):.3g} steps" in out
     press = round(fr["max_time"] / (100 * fr["dt"])) * 100      # checks of check_steps = 100
     assert f"at most {fr['max_trials']} presses of at most {press} steps" in out
     # grips at +/- u_p = b, a gauge zeta - 2 inset
@@ -103,3 +112,49 @@ def test_check_rheology_prints_the_limits_of_every_point(capsys):
     b, l = 0.5 / t["fibers"]["aspect_ratio"], 0.5 / t["fibers"]["n_seg"]
     limit = 2 * b * SegmentDrag.of(1.0, l, b).zt_perp / t["contacts"]["F0"]
     assert out.count(f"dt {t['run']['dt']:g} <= {limit:.4g}: contact repulsion") == n_points
+
+
+def helix_with(tmp_path: Path, contacts: str = "", dt: float | None = None) -> Path:
+    """floc_helix.toml with lines added to [contacts] and its run.dt replaced (or removed)."""
+    text = (INPUTS / "floc_helix.toml").read_text().replace("[contacts]\n", f"[contacts]\n{contacts}")
+    old = "dt = 0.0002 "
+    assert text.count(old) == 1
+    text = text.replace(old, "" if dt is None else f"dt = {dt!r} ")
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    return path
+
+
+def test_check_prints_the_chosen_implicit_step_and_its_limit(tmp_path, capsys):
+    """No run.dt, implicit contacts: the accuracy step 1 / (a gammadot l_seg) = 1/300 of
+    floc_helix (a = 1500/L, l_seg = L/5), and no stable-step limit."""
+    out = check_lines(capsys, helix_with(tmp_path, 'scheme = "implicit"\n'))
+    assert f"dt {1 / 300:.6g} chosen (run.dt not given; implicit contacts): the accuracy step" in out
+    assert "no stable-step limit" in out and "contact repulsion" not in out and "warning" not in out
+    assert f"dt {1 / 300:.6g} <= {1 / 300:.4g}: accuracy" in out
+    assert "450000 steps (1500 outputs of 300)" in out
+
+
+def test_check_warns_beyond_the_implicit_accuracy_step_not_below(tmp_path, capsys):
+    """dt 1/200 > 1/300: one warning line, exit 0 (a user may choose the margin), and no
+    refusal although it is beyond the explicit friction spring's 4.3e-3; 1/400: none."""
+    out = check_lines(capsys, helix_with(tmp_path, 'scheme = "implicit"\n', 0.005))
+    warnings = [ln for ln in out.splitlines() if "warning" in ln]
+    assert len(warnings) == 1 and warnings[0].strip().startswith(f"warning: dt 0.005 is beyond {1 / 300:.4g}: accuracy")
+    assert "dt 0.005 given (run.dt; implicit contacts)" in out
+    out = check_lines(capsys, helix_with(tmp_path, 'scheme = "implicit"\n', 0.0025))
+    assert "warning" not in out and f"dt 0.0025 <= {1 / 300:.4g}: accuracy" in out
+
+
+def test_check_warns_beyond_the_explicit_monotone_step(tmp_path, capsys):
+    """Explicit: dt 1e-3 is stable (below 2 b zt_perp / F0 and 10 zt_par / kt) but beyond
+    the monotone relaxation zt_perp / (a F0) = 4.3e-4 and the spring's zt_par / kt: two
+    warnings, exit 0; the scene's own 2e-4 has none."""
+    d = SegmentDrag.of(1.0, 0.1, 1 / 150)
+    out = check_lines(capsys, helix_with(tmp_path, dt=0.001))
+    warnings = [ln.strip() for ln in out.splitlines() if "warning" in ln]
+    assert warnings == [f"warning: dt 0.001 is beyond {d.zt_perp / 1500:.4g}: monotone contact relaxation "
+                        "(dt a F0 / zt_perp <= 1)",
+                        f"warning: dt 0.001 is beyond {d.zt_par / 1000:.4g}: the monotone friction spring "
+                        "(dt kt / zt_par <= 1)"]
+    assert "warning" not in check_lines(capsys, INPUTS / "floc_helix.toml")
