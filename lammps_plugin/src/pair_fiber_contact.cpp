@@ -18,6 +18,7 @@
 #include "update.h"
 #include "utils.h"
 
+#include "contact_joint.h"
 #include "fiber_geometry.h"
 #include "fiber_math.h"
 #include "fiber_selfcontact.h"
@@ -155,6 +156,16 @@ void PairFiberContact::init_style()
                cut_user, cut_auto);
 
   check_box();
+
+  // the joint rule reads the chain neighbours of ghost segments near a joint
+  // (joint_neighbor): the ghost shell reaches 2 max(hl) beyond the neighbor cutoff
+  const double need = (cut_user > 0.0 ? cut_user : cut_auto) + neighbor->skin + 2.0 * hl_max;
+  if (comm->cutghostuser < need) {
+    comm->cutghostuser = need;
+    if (comm->me == 0)
+      utils::logmesg(lmp, "pair_style fiber/contact: ghost cutoff {:.6g} (the chain neighbours at the joints)\n",
+                     need);
+  }
 
   build_self_exclusions();
 
@@ -350,8 +361,9 @@ void PairFiberContact::compute(int eflag, int vflag)
       const auto cp = FiberGeometry::closest_points(r, pa, hl[a], pb, hl[b]);
       const double h = cp.dist - (radius[a] + radius[b]);
       if (!lw.normal.active(h)) continue;
-      // near a joint the neighbouring segment may hold this contact
-      if (!holds_contact(a, cp.s, b) || !holds_contact(b, cp.t, a)) continue;
+      // near a joint the contact is shared with the neighbouring segment's
+      const double weight = joint_weight(a, cp.s, b) * joint_weight(b, cp.t, a);
+      if (weight == 0.0) continue;
 
       double n[3];
       if (cp.dist > 0.0) {
@@ -367,7 +379,8 @@ void PairFiberContact::compute(int eflag, int vflag)
         }
         for (int k = 0; k < 3; k++) n[k] /= nn;
       }
-      const double fn = lw.normal.force(h);
+      // a share of a contact is the law with F0 and kt scaled by it
+      const double fn = weight * lw.normal.force(h);
       double fa[3] = {fn * n[0], fn * n[1], fn * n[2]};    // force on a
       const double arm_a[3] = {cp.s * pa[0], cp.s * pa[1], cp.s * pa[2]};
       const double arm_b[3] = {cp.t * pb[0], cp.t * pb[1], cp.t * pb[2]};
@@ -382,7 +395,8 @@ void PairFiberContact::compute(int eflag, int vflag)
         cross(omega[a], arm_a, wa);
         cross(omega[b], arm_b, wb);
         for (int k = 0; k < 3; k++) vrel[k] = v[a][k] + wa[k] - v[b][k] - wb[k];
-        lw.tangential.apply(e.value, e.value[3], n, vrel, dt, advance, fn, ft);
+        const ContactTangential::Coulomb tl{weight * lw.tangential.kt, lw.tangential.mu_s, lw.tangential.mu_k};
+        tl.apply(e.value, e.value[3], n, vrel, dt, advance, fn, ft);
         for (int k = 0; k < 3; k++) fa[k] += ft[k];
         ft_mag = norm(ft);
         stick = e.value[3];
@@ -401,7 +415,7 @@ void PairFiberContact::compute(int eflag, int vflag)
       if (link_flag) {
         const bool slide = lw.tangential.active() && stick == 0.0 && ft_mag > 0.0;
         Link lk{j, 0, {0, 0, 0}, {0, 0, 0}, {sign * n[0], sign * n[1], sign * n[2]}, {0, 0, 0}, {rij[0], rij[1], rij[2]}, {0, 0, 0},
-                fn, fn, lw.normal.a, lw.normal.a * fn, lw.tangential.active() ? lw.tangential.kt : 0.0,
+                fn, fn, lw.normal.a, lw.normal.a * fn, lw.tangential.active() ? weight * lw.tangential.kt : 0.0,
                 slide ? lw.tangential.mu_k : 0.0, lw.tangential.mu_s, lw.tangential.mu_k};
         for (int k = 0; k < 3; k++) {
           lk.arm_i[k] = first ? arm_a[k] : arm_b[k];
@@ -415,7 +429,7 @@ void PairFiberContact::compute(int eflag, int vflag)
 
       // each pair is met twice (once per owner): half of it each time
       if (evflag) {
-        const double e = 0.5 * lw.normal.energy(h);
+        const double e = 0.5 * weight * lw.normal.energy(h);
         if (eflag_global) eng_vdwl += e;
         if (eflag_atom) eatom[i] += e;
         if (vflag_either) {
@@ -439,17 +453,44 @@ void PairFiberContact::compute(int eflag, int vflag)
 
 static constexpr double JOINT_TOL = 1e-9;    // a closest point this close (relative) to a segment end is at it
 
-bool PairFiberContact::holds_contact(int u, double s, int v) const
+double PairFiberContact::joint_weight(int u, double s, int v) const
 {
-  const double l = atom->dvector[hl_index][u];
-  if (std::fabs(s) < l * (1.0 - JOINT_TOL)) return true;
-  const int side = s > 0.0 ? 1 : -1;
+  double weight = 1.0;
+  for (const int side : {-1, 1})
+    if (weight > 0.0) weight *= joint_share(u, s, side, v);
+  return weight;
+}
+
+double PairFiberContact::joint_share(int u, double s, int side, int v) const
+{
+  const double *hl = atom->dvector[hl_index], *radius = atom->radius;
+  const double ell = radius[u];
+  // u's closest point, when not clamped at J, is the foot su itself: further
+  // than ell (+ tol) from J it keeps the whole contact (rho = 1 or su > sw)
+  if (hl[u] - side * s > ell + 2.0 * JOINT_TOL * (hl[u] + hl_max)) return 1.0;
   const int w = joint_neighbor(u, side);
+  if (w < 0) return 1.0;
+  // a neighbour beyond h_cut + ell cannot change the share of a pair within
+  // h_cut (docs/model.md 5.1: the gaps of the legs differ by at most D)
   double sw;
-  if (w < 0 || !touches(w, v, sw)) return true;
-  // w's end at the joint is at -side l_w
-  const bool w_at_joint = -side * sw >= atom->dvector[hl_index][w] * (1.0 - JOINT_TOL);
-  return w_at_joint && atom->tag[u] < atom->tag[w];
+  if (!(pair_gap(w, v, sw) < law(atom->type[w], atom->type[v]).normal.hcut + ell)) return 1.0;
+  const double tol = JOINT_TOL * (hl[u] + hl[w]);
+  return ContactJoint::share(foot_from_joint(u, side, v, hl[w]), foot_from_joint(w, -side, v, hl[u]), tol, ell,
+                             atom->tag[u] < atom->tag[w]);
+}
+
+double PairFiberContact::foot_from_joint(int u, int side, int v, double ext) const
+{
+  double **x = atom->x, **quat = atom->quat;
+  const double *hl = atom->dvector[hl_index];
+  double pu[3], pv[3];
+  quat_axis(quat[u], pu);
+  quat_axis(quat[v], pv);
+  // u continued through J by 2 ext: centre moved by ext towards J
+  const double r[3] = {x[u][0] + side * ext * pu[0] - x[v][0], x[u][1] + side * ext * pu[1] - x[v][1],
+                       x[u][2] + side * ext * pu[2] - x[v][2]};
+  const auto cp = FiberGeometry::closest_points(r, pu, hl[u] + ext, pv, hl[v]);
+  return hl[u] - side * (cp.s + side * ext);
 }
 
 int PairFiberContact::joint_neighbor(int u, int side) const
@@ -471,13 +512,13 @@ int PairFiberContact::joint_neighbor(int u, int side) const
   return w;
 }
 
-bool PairFiberContact::touches(int w, int v, double &sw) const
+double PairFiberContact::pair_gap(int w, int v, double &sw) const
 {
   const tagint *tag = atom->tag;
-  if (tag[w] == tag[v] || self_excluded(w, v)) return false;
+  if (tag[w] == tag[v] || self_excluded(w, v)) return INFINITY;
   // bonded within the fiber (1-2, 1-3, 1-4 along the chain) with special weight 0
   const tagint apart = tag[w] > tag[v] ? tag[w] - tag[v] : tag[v] - tag[w];
-  if (atom->molecule[w] == atom->molecule[v] && apart <= 3 && force->special_lj[apart] == 0.0) return false;
+  if (atom->molecule[w] == atom->molecule[v] && apart <= 3 && force->special_lj[apart] == 0.0) return INFINITY;
   double **x = atom->x, **quat = atom->quat;
   const double *hl = atom->dvector[hl_index], *radius = atom->radius;
   const bool first = tag[w] < tag[v];
@@ -487,9 +528,8 @@ bool PairFiberContact::touches(int w, int v, double &sw) const
   quat_axis(quat[b], pb);
   const double r[3] = {x[a][0] - x[b][0], x[a][1] - x[b][1], x[a][2] - x[b][2]};
   const auto cp = FiberGeometry::closest_points(r, pa, hl[a], pb, hl[b]);
-  if (!law(atom->type[a], atom->type[b]).normal.active(cp.dist - radius[a] - radius[b])) return false;
   sw = first ? cp.s : cp.t;
-  return true;
+  return cp.dist - radius[a] - radius[b];
 }
 
 // the last step's history of the pair (x, partner), from x's store: local, or
@@ -523,7 +563,9 @@ bool PairFiberContact::handed_over(int i, int j, Entry &e) const
     for (const int side : {-1, 1}) {
       const int w = joint_neighbor(u, side);
       double sw;
-      if (w < 0 || !touches(w, v, sw) || -side * sw < hl[w] * (1.0 - JOINT_TOL)) continue;
+      if (w < 0 || !law(atom->type[w], atom->type[v]).normal.active(pair_gap(w, v, sw)) ||
+          -side * sw < hl[w] * (1.0 - JOINT_TOL))
+        continue;
       const Entry *old = find_entry(w, tag[v]);
       if (!old) old = find_entry(v, tag[w]);
       if (!old) continue;

@@ -104,16 +104,20 @@ class PairFiberContact : public Pair {
   std::set<std::pair<tagint, tagint>> self_pairs;    // (lower, higher) atom IDs
   void build_self_exclusions();
 
-  /* One contact near a joint acts once (docs/model.md section 5.1).  Segment u,
-     whose closest point to v is at s, holds the contact unless s is at a joint
-     and the neighbour w across it touches v too with its closest point away
-     from the joint (w holds it) or also at the joint (the lower ID holds it). */
-  bool holds_contact(int u, double s, int v) const;
+  /* A contact near a joint is shared with the neighbouring segment
+     (docs/model.md section 5.1, contact_joint.h): the weight of the pair
+     (u, v) on u's side, the product of u's shares at its two joints; u's
+     closest point to v is at s. */
+  double joint_weight(int u, double s, int v) const;
+  double joint_share(int u, double s, int side, int v) const;
+  // position from u's joint on sign side (positive into u) of the point of u's
+  // axis line, continued through the joint by 2 ext, closest to v's axis
+  double foot_from_joint(int u, int side, int v, double ext) const;
   // u's chain neighbour at the end of sign side (the joint with ID +-1 of the
   // fiber), as its image nearest u; -1 at a free end
   int joint_neighbor(int u, int side) const;
-  // whether w and v are a contact pair within h_cut; sw: the closest point on w
-  bool touches(int w, int v, double &sw) const;
+  // the gap of w and v (INFINITY if they are no contact pair); sw: the closest point on w
+  double pair_gap(int w, int v, double &sw) const;
   // a new contact that has just crossed a joint continues with the history of
   // the pair it comes from (its values into e); false if there is none
   using Entry = FixFiberContactHistory::Entry;

@@ -27,23 +27,42 @@ def _gap_and_arms(xi, pi, li, bi, xj, pj, lj, bj) -> tuple[float, float, float]:
     return h, float(np.dot(np.array(ci[:]) - xi, pi)), float(np.dot(np.array(cj[:]) - xj, pj))
 
 
-def _holds(u, xu, s, v, xv, x, axes, hl, radius, bonded, box, inv, h_cut) -> bool:
-    """The plugin's joint rule (docs/model.md section 5.1): segment u (at image xu),
-    whose closest point to v (at xv) is at s, holds the contact unless s is at a joint
-    and the neighbour w across it touches v with its closest point away from the joint,
-    or at it too with w the lower index."""
-    if abs(s) < hl[u] * (1 - _JOINT_TOL):
-        return True
-    side = 1 if s > 0 else -1
-    w = u + side
-    if not 0 <= w < len(x) or not bonded[min(u, w)]:
-        return True
-    if w == v or (abs(w - v) == 1 and bonded[min(w, v)]):
-        return True    # w and v are no contact pair
-    d = x[w] - xu
-    h, sw, _ = _gap_and_arms(xu + d - box @ np.round(inv @ d), axes[w], hl[w], radius[w], xv, axes[v], hl[v],
-                             radius[v])
-    return h >= h_cut or (-side * sw >= hl[w] * (1 - _JOINT_TOL) and u < w)
+def _foot(u, xu, side, v, xv, axes, hl, radius, ext) -> float:
+    """Position from u's joint on ``side`` (positive into u) of the point of u's axis
+    line, continued through the joint by ``2 ext``, closest to v's axis (the plugin's
+    ``foot_from_joint``)."""
+    c = xu + side * ext * axes[u]
+    _, s, _ = _gap_and_arms(c, axes[u], hl[u] + ext, radius[u], xv, axes[v], hl[v], radius[v])
+    return hl[u] - side * (s + side * ext)
+
+
+def _weight(u, xu, s, v, xv, x, axes, hl, radius, bonded, box, inv, h_cut) -> float:
+    """The plugin's joint rule (docs/model.md section 5.1): the share of the contact of
+    u (at image xu, closest point at s) with v (at xv) that u keeps at its joints, the
+    product of ``fibercore_joint_share`` at both ends."""
+    from .._runtime import fibercore
+
+    share = fibercore().fibercore_joint_share
+    share.restype = ctypes.c_double
+    ell, weight = radius[u], 1.0
+    for side in (-1, 1):
+        w = u + side
+        if hl[u] - side * s > ell + 2 * _JOINT_TOL * (hl[u] + hl.max()):
+            continue
+        if not 0 <= w < len(x) or not bonded[min(u, w)]:
+            continue
+        if w == v or (abs(w - v) == 1 and bonded[min(w, v)]):
+            continue    # w and v are no contact pair
+        d = x[w] - xu
+        xw = xu + d - box @ np.round(inv @ d)
+        h, _, _ = _gap_and_arms(xw, axes[w], hl[w], radius[w], xv, axes[v], hl[v], radius[v])
+        if not h < h_cut + ell:
+            continue
+        su = _foot(u, xu, side, v, xv, axes, hl, radius, hl[w])
+        sw = _foot(w, xw, -side, v, xv, axes, hl, radius, hl[u])
+        weight *= share(ctypes.c_double(su), ctypes.c_double(sw), ctypes.c_double(_JOINT_TOL * (hl[u] + hl[w])),
+                        ctypes.c_double(ell), ctypes.c_int(int(u < w)))
+    return weight
 
 
 def contact_pairs(x: np.ndarray, axes: np.ndarray, hl: np.ndarray, radius: np.ndarray, bonded: np.ndarray,
@@ -53,8 +72,9 @@ def contact_pairs(x: np.ndarray, axes: np.ndarray, hl: np.ndarray, radius: np.nd
     A contact is a pair whose surface gap ``h`` (``fibercore_segment_gap``, the
     plugin's kernel, with the minimum image of j in the tilted box) is below
     ``h_cut``; adjacent segments of a fiber (a bond between them, special weight 0)
-    are never in contact, other segments of the same fiber can be.  One contact near
-    a joint counts once (the plugin's joint rule, docs/model.md section 5.1).
+    are never in contact, other segments of the same fiber can be.  Near a joint a
+    pair counts while it keeps a share of the contact (the plugin's joint rule,
+    docs/model.md section 5.1).
 
     Parameters
     ----------
@@ -92,7 +112,7 @@ def contact_pairs(x: np.ndarray, axes: np.ndarray, hl: np.ndarray, radius: np.nd
             d = x[j] - x[i]
             xj = x[i] + d - box @ np.round(inv @ d)
             h, si, tj = _gap_and_arms(x[i], axes[i], hl[i], radius[i], xj, axes[j], hl[j], radius[j])
-            if h < h_cut and all(_holds(u, xu, su, v, xv, x, axes, hl, radius, bonded, box, inv, h_cut)
+            if h < h_cut and all(_weight(u, xu, su, v, xv, x, axes, hl, radius, bonded, box, inv, h_cut) > 0.0
                                  for u, xu, su, v, xv in ((i, x[i], si, j, xj), (j, xj, tj, i, x[i]))):
                 found.append((i, j))
                 gaps.append(h)
