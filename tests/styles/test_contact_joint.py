@@ -1,7 +1,9 @@
 """One contact near a joint acts as one contact (docs/model.md sections 5.1, 5.3): a
 segment across a fiber's joint feels the force of one contact, the same as across the
-middle of a segment; the corner of a bent fiber is one contact; a contact sliding over
-a joint keeps its friction history (the sliding speed does not change); and the
+middle of a segment; the corner of a bent fiber is one contact; the concave side of a
+sharp V holds two contacts, that of a slightly bent joint one contact shared by the
+legs, continuous in force while it passes from leg to leg; a contact sliding over a
+joint keeps its friction history (the sliding speed does not change); and the
 two-fiber scene's slip does not depend on whether the contact starts on a joint
 (n_seg 10: mid-segment, n_seg 20: a joint)."""
 from __future__ import annotations
@@ -68,6 +70,68 @@ def test_the_corner_of_a_bent_fiber_is_one_contact(tmp_path):
     fn = F0 * math.exp(-ALPHA * H0)
     assert len(rows) == 1 and rows[0, 3] == pytest.approx(fn, rel=1e-9)
     assert np.allclose(local_by_id(lmp, "f")[2], [0.0, 0.0, fn], rtol=0, atol=1e-9 * fn)
+
+
+def vee(alpha: float) -> Fiber:
+    """Fiber A bent to a V at the joint (x = 0): both legs alpha above the horizontal."""
+    p1, p2 = np.array([math.cos(alpha), 0, -math.sin(alpha)]), np.array([math.cos(alpha), 0, math.sin(alpha)])
+    quats = [Rotation.align_vectors([p], [[0.0, 0.0, 1.0]])[0].as_quat(scalar_first=True) for p in (p1, p2)]
+    v = Fiber(np.array([-L * p1, L * p2]), np.array(quats), np.full(2, L), np.full(2, B))
+    assert np.allclose(v.joint_gaps(), 0.0, atol=1e-12)
+    return v
+
+
+def force_on_b(lmp, x_b: float, z_b: float) -> np.ndarray:
+    lmp.command(f"set atom 3 x {float(x_b)!r} z {float(z_b)!r}")
+    lmp.command("run 0 post no")
+    return local_by_id(lmp, "f")[2].copy()
+
+
+def test_the_concave_side_of_a_sharp_vee_holds_two_contacts(tmp_path):
+    # legs 30 deg up, B in the crotch at gap H0 from both: the feet are 2 z sin(alpha)
+    # = 0.69 apart along the legs, over the merging length b = 0.25: two contacts of
+    # F0 exp(-a H0), each along its leg's normal (-+sin, 0, cos)
+    alpha = math.radians(30.0)
+    z = (2 * B + H0) / math.cos(alpha)
+    lmp = crossing(tmp_path, vee(alpha), 0.0)
+    f = force_on_b(lmp, 0.0, z)
+    fn = F0 * math.exp(-ALPHA * H0)
+    rows = contacts(lmp)
+    assert len(rows) == 2 and np.allclose(rows[:, 3], fn, rtol=1e-9)
+    assert np.allclose(f, [0.0, 0.0, 2 * fn * math.cos(alpha)], rtol=0, atol=1e-9 * fn)
+
+
+def test_a_contact_passing_the_concave_side_of_a_slightly_bent_joint_is_continuous(tmp_path):
+    # legs alpha = 5 deg up, B (along y, axis at height z) slid along x over the joint.
+    # The feet of B's axis on the legs' lines are s1,2 = z sin(alpha) -+ x cos(alpha)
+    # from the joint, D = s1 + s2 = 2 z sin(alpha) = 0.105 apart (< b: one contact
+    # shared by the legs); each foot leaves its leg at x = +-z tan(alpha), where the old
+    # rule dropped that leg's pair at full force.  Shares: rho + (1 - rho) s_k / D,
+    # rho = 3 q^2 - 2 q^3, q = (D - tol) / b, tol = 1e-9 (2 L).  At x = 0 the force is (1 + rho) F(h0) cos(alpha)
+    # along z, h0 = z cos(alpha) - 2b.
+    alpha, z = math.radians(5.0), 2 * B + H0
+    lmp = crossing(tmp_path, vee(alpha), 0.0)
+    d = 2 * z * math.sin(alpha)
+    q = (d - 1e-9 * 2 * L) / B
+    rho = q * q * (3 - 2 * q)
+    h0 = z * math.cos(alpha) - 2 * B
+    assert force_on_b(lmp, 0.0, z) == pytest.approx([0.0, 0.0, (1 + rho) * F0 * math.exp(-ALPHA * h0)
+                                                     * math.cos(alpha)], rel=1e-9, abs=1e-9)
+    # Lipschitz bound of the total force F = sum_k w_k F0 exp(-a h_k) n_k in x: each
+    # pair changes by F_k (a |dh/dx| + |dn/dx|) + F_k |dw/dx| with |dh/dx| <= 1,
+    # |dn/dx| <= 1 / (2b) (the normal turns about the axis distance), |dw/dx| <=
+    # cos(alpha) / D (rho is constant here); two pairs of at most F_max = F0 exp(-a h_min).
+    # All gaps stay below h_cut over |x| <= 0.15 (the pair at the joint: |Q| - 2b <= 0.12).
+    xs = np.linspace(-0.15, 0.15, 301)
+    forces = np.array([force_on_b(lmp, x, z) for x in xs])
+    h_min = z * math.cos(alpha) - 0.15 * math.sin(alpha) - 2 * B
+    lip = 2 * F0 * math.exp(-ALPHA * h_min) * (ALPHA + 1 / (2 * B) + 1 / d)
+    step = xs[1] - xs[0]
+    assert np.max(np.linalg.norm(np.diff(forces, axis=0), axis=1)) <= lip * step
+    # where a foot leaves its leg, finer: a jump would not shrink with the step
+    for x0 in (-z * math.tan(alpha), z * math.tan(alpha)):
+        fine = np.array([force_on_b(lmp, x, z) for x in x0 + np.linspace(-1e-6, 1e-6, 5)])
+        assert np.max(np.linalg.norm(np.diff(fine, axis=0), axis=1)) <= lip * 0.5e-6
 
 
 def test_a_contact_sliding_over_a_joint_keeps_its_friction(tmp_path):

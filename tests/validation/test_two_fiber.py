@@ -148,9 +148,10 @@ def test_fine_chains_have_no_self_contacts_and_a_full_summary(tmp_path, n_seg):
 def test_slip_and_departure_converge_with_n_seg(tmp_path):
     """Fiber-level drag: the times are the fiber's, not the chain's (issue 10: with the
     per-segment drag the slip time grew 11.8 -> 22.2 s from n_seg 5 to 25).  The
-    contact starts inside a segment at both n_seg (at a joint two contacts share it)."""
-    runs = [run_scene(load_scene(INPUT, {"fibers": {"n_seg": n}, "contact": {"position_fraction": 0.65}}),
-                      tmp_path / str(n), quiet=True) for n in (10, 20)]
+    scene's contact (0.3 L/2 from the centre) starts inside a segment at n_seg 10 and
+    on a joint at n_seg 20, where both segments touch the fixed fiber: one contact
+    shared between them (docs/model.md section 5.1) gives the same times."""
+    runs = [run_scene(load_scene(INPUT, {"fibers": {"n_seg": n}}), tmp_path / str(n), quiet=True) for n in (10, 20)]
     a, b = runs
     assert b["slip_time"] == pytest.approx(a["slip_time"], rel=0.02)
     assert b["departure_time"] == pytest.approx(a["departure_time"], rel=0.02)
