@@ -150,8 +150,11 @@ def test_slip_and_departure_converge_with_n_seg(tmp_path):
     per-segment drag the slip time grew 11.8 -> 22.2 s from n_seg 5 to 25).  The
     scene's contact (0.3 L/2 from the centre) starts inside a segment at n_seg 10 and
     on a joint at n_seg 20, where both segments touch the fixed fiber: one contact
-    shared between them (docs/model.md section 5.1) gives the same times."""
-    runs = [run_scene(load_scene(INPUT, {"fibers": {"n_seg": n}}), tmp_path / str(n), quiet=True) for n in (10, 20)]
+    shared between them (docs/model.md section 5.1) gives the same times.  The issue's
+    friction, mu_s = mu_k = 0.38 (counted twice, the joint's contact slipped 8 % later
+    and 1 deg steeper at n_seg 20)."""
+    runs = [run_scene(load_scene(INPUT, {"fibers": {"n_seg": n}, "contact": {"mu_s": 0.38, "mu_k": 0.38}}),
+                      tmp_path / str(n), quiet=True) for n in (10, 20)]
     a, b = runs
     assert b["slip_time"] == pytest.approx(a["slip_time"], rel=0.02)
     assert b["departure_time"] == pytest.approx(a["departure_time"], rel=0.02)
