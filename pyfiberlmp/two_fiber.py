@@ -100,7 +100,9 @@ class TwoFiberContact:
     sample_steps: int = 10
     drag: str = "fiber"
 
-    STEP_FACTOR = 0.5                # the default step: half the explicit contact limit (step_factor = 1)
+    # the default step: step_factor 0.5, within the monotone limit 1 also where two pairs
+    # share a contact at a bent joint (stiffness up to 2 k, docs/model.md section 5.4)
+    STEP_FACTOR = 0.5
 
     def __post_init__(self) -> None:
         check(0 < self.e0 < self.length / 2, "TwoFiberContact.e0", f"must be in (0, L/2), got {self.e0}")
@@ -165,10 +167,14 @@ class TwoFiberContact:
         The explicit relaxation per step of the contact is dt k m: k the stiffer of the
         sticking friction spring (kt = W / spring_slack) and the repulsion at the load W
         (a W = W / decay_length), m the rigid chain's larger mobility at the contact,
-        along its axis or across it.  It must stay below 1, half the explicit limit,
-        since on a joint two segment contacts act in parallel.  Measured with the
-        segment model at dt k m = 0.99 (e0 = 0.5 L/2): slip angles right; at 1.18
-        (e0 = 0.6 L/2, a joint) the fiber slips at once, 10 deg early.  fix fiber/stokes
+        along its axis or across it.  A perturbation of the contact decays by 1 - dt k m
+        per step: stable below 2, monotone below 1, the limit taken here.  On the concave
+        side of a bent joint two segment pairs share the contact with shares adding up
+        to 1 + rho <= 2 (docs/model.md section 5.1; about 1 on this nearly straight
+        fiber), so the default step (STEP_FACTOR 0.5) keeps dt k m below 1 there too.
+        Measured with the segment model at dt k m = 0.99 (e0 = 0.5 L/2): slip angles
+        right; at 1.18 (e0 = 0.6 L/2, a joint, where the contact was then counted twice)
+        the fiber slipped at once, 10 deg early.  fix fiber/stokes
         refuses dt kt / zeta > SPRING_STEP_REFUSE with the drag zeta of one segment
         (it does not know the chain is rigid), the binding limit for many segments."""
         d = self.chain_drag()
@@ -333,8 +339,8 @@ def _sample(fs: FiberSystem, n_seg: int) -> tuple[float, float, int, bool]:
     # closest point r - e u of the axis to the fixed fiber's axis (the y axis)
     e = (r[0] * u[0] + r[2] * u[2]) / (u[0] ** 2 + u[2] ** 2)
     rows = fs.contact_rows()
-    # the fiber slides when none of its contacts sticks (one contact near a joint is
-    # one contact, docs/model.md section 5.1)
+    # the fiber slides when none of its contact pairs sticks (near a joint two pairs
+    # may share one contact, docs/model.md section 5.1)
     return math.atan2(-u[2], u[0]), float(e), len(rows), bool(len(rows) and np.all(rows[:, 5] == 0))
 
 
