@@ -18,6 +18,7 @@
 #include "update.h"
 #include "utils.h"
 
+#include "contact_joint.h"
 #include "fiber_geometry.h"
 #include "fiber_math.h"
 #include "fiber_selfcontact.h"
@@ -32,7 +33,7 @@ static const char *HISTORY_ID = "FIBER_CONTACT_HISTORY";
 static constexpr int NLAW = 6;    // F0 a h_cut mu_s mu_k kt
 
 PairFiberContact::PairFiberContact(LAMMPS *lmp) :
-    Pair(lmp), record_flag(0), link_flag(0), nrow(0), cut_user(0.0), cut_auto(0.0), hl_index(-1), history(nullptr)
+    Pair(lmp), record_flag(0), link_flag(0), nrow(0), cut_user(0.0), cut_auto(0.0), hl_max(0.0), hl_index(-1), history(nullptr)
 {
   // contact forces act at the contact points and only on owned atoms (full
   // list): the virial is tallied per pair, not from f.r
@@ -147,6 +148,7 @@ void PairFiberContact::init_style()
       hcutmax = std::max(hcutmax, law(i, j).normal.hcut);
       friction = friction || law(i, j).tangential.active();
     }
+  hl_max = global[0];
   cut_auto = 2.0 * global[0] + 2.0 * global[1] + hcutmax;
   if (cut_user > 0.0 && cut_user < cut_auto)
     error->all(FLERR, "pair_style fiber/contact: cutoff {} is too short for the segments: contacts "
@@ -154,6 +156,16 @@ void PairFiberContact::init_style()
                cut_user, cut_auto);
 
   check_box();
+
+  // the joint rule reads the chain neighbours of ghost segments near a joint
+  // (joint_neighbor): the ghost shell reaches 2 max(hl) beyond the neighbor cutoff
+  const double need = (cut_user > 0.0 ? cut_user : cut_auto) + neighbor->skin + 2.0 * hl_max;
+  if (comm->cutghostuser < need) {
+    comm->cutghostuser = need;
+    if (comm->me == 0)
+      utils::logmesg(lmp, "pair_style fiber/contact: ghost cutoff {:.6g} (the chain neighbours at the joints)\n",
+                     need);
+  }
 
   build_self_exclusions();
 
@@ -303,7 +315,13 @@ void PairFiberContact::compute(int eflag, int vflag)
   ncontact.assign(atom->nlocal, 0);
   links.clear();
   if (link_flag) link_first.assign(atom->nlocal, 0);
-  std::vector<FixFiberContactHistory::Entry> fresh;
+  // the history is read from the last step's store (a contact crossing a
+  // joint reads its neighbour's, on a ghost when on another rank) and written
+  // to next, swapped in at the end
+  if (history) {
+    if (comm->nprocs > 1) history->forward_ghosts();
+    if (next.size() < static_cast<size_t>(atom->nlocal)) next.resize(atom->nlocal);
+  }
 
   const int inum = list->inum;
   const int *ilist = list->ilist, *numneigh = list->numneigh;
@@ -312,8 +330,7 @@ void PairFiberContact::compute(int eflag, int vflag)
     const int i = ilist[ii];
     double pi[3];
     quat_axis(quat[i], pi);
-    fresh.clear();
-    const auto *stored = history ? &history->store[i] : nullptr;
+    if (history) next[i].clear();
     if (link_flag) link_first[i] = static_cast<int>(links.size());
     const int *jlist = firstneigh[i];
     for (int jj = 0; jj < numneigh[i]; jj++) {
@@ -344,6 +361,9 @@ void PairFiberContact::compute(int eflag, int vflag)
       const auto cp = FiberGeometry::closest_points(r, pa, hl[a], pb, hl[b]);
       const double h = cp.dist - (radius[a] + radius[b]);
       if (!lw.normal.active(h)) continue;
+      // near a joint the contact is shared with the neighbouring segment's
+      const double weight = joint_weight(a, cp.s, b) * joint_weight(b, cp.t, a);
+      if (weight == 0.0) continue;
 
       double n[3];
       if (cp.dist > 0.0) {
@@ -359,27 +379,28 @@ void PairFiberContact::compute(int eflag, int vflag)
         }
         for (int k = 0; k < 3; k++) n[k] /= nn;
       }
-      const double fn = lw.normal.force(h);
+      // a share of a contact is the law with F0 and kt scaled by it
+      const double fn = weight * lw.normal.force(h);
       double fa[3] = {fn * n[0], fn * n[1], fn * n[2]};    // force on a
       const double arm_a[3] = {cp.s * pa[0], cp.s * pa[1], cp.s * pa[2]};
       const double arm_b[3] = {cp.t * pb[0], cp.t * pb[1], cp.t * pb[2]};
       double ft_mag = 0.0, stick = 0.0, ft[3] = {0.0, 0.0, 0.0};
       if (lw.tangential.active()) {
-        FixFiberContactHistory::Entry e{tag[j], {0.0, 0.0, 0.0, 1.0}};
-        for (const auto &old : *stored)
-          if (old.partner == tag[j]) {
-            e = old;
-            break;
-          }
+        Entry e{tag[j], {0.0, 0.0, 0.0, 1.0}};
+        if (const Entry *old = find_entry(i, tag[j]))
+          e = *old;
+        else
+          handed_over(i, j, e);
         double wa[3], wb[3], vrel[3];
         cross(omega[a], arm_a, wa);
         cross(omega[b], arm_b, wb);
         for (int k = 0; k < 3; k++) vrel[k] = v[a][k] + wa[k] - v[b][k] - wb[k];
-        lw.tangential.apply(e.value, e.value[3], n, vrel, dt, advance, fn, ft);
+        const ContactTangential::Coulomb tl{weight * lw.tangential.kt, lw.tangential.mu_s, lw.tangential.mu_k};
+        tl.apply(e.value, e.value[3], n, vrel, dt, advance, fn, ft);
         for (int k = 0; k < 3; k++) fa[k] += ft[k];
         ft_mag = norm(ft);
         stick = e.value[3];
-        fresh.push_back(e);
+        next[i].push_back(e);
       }
 
       const double sign = first ? 1.0 : -1.0;
@@ -394,7 +415,7 @@ void PairFiberContact::compute(int eflag, int vflag)
       if (link_flag) {
         const bool slide = lw.tangential.active() && stick == 0.0 && ft_mag > 0.0;
         Link lk{j, 0, {0, 0, 0}, {0, 0, 0}, {sign * n[0], sign * n[1], sign * n[2]}, {0, 0, 0}, {rij[0], rij[1], rij[2]}, {0, 0, 0},
-                fn, fn, lw.normal.a, lw.normal.a * fn, lw.tangential.active() ? lw.tangential.kt : 0.0,
+                fn, fn, lw.normal.a, lw.normal.a * fn, lw.tangential.active() ? weight * lw.tangential.kt : 0.0,
                 slide ? lw.tangential.mu_k : 0.0, lw.tangential.mu_s, lw.tangential.mu_k};
         for (int k = 0; k < 3; k++) {
           lk.arm_i[k] = first ? arm_a[k] : arm_b[k];
@@ -408,7 +429,7 @@ void PairFiberContact::compute(int eflag, int vflag)
 
       // each pair is met twice (once per owner): half of it each time
       if (evflag) {
-        const double e = 0.5 * lw.normal.energy(h);
+        const double e = 0.5 * weight * lw.normal.energy(h);
         if (eflag_global) eng_vdwl += e;
         if (eflag_atom) eatom[i] += e;
         if (vflag_either) {
@@ -423,9 +444,139 @@ void PairFiberContact::compute(int eflag, int vflag)
         }
       }
     }
-    if (history) history->store[i].swap(fresh);
   }
-  if (history) history->update_maxexchange();
+  if (history) {
+    for (int ii = 0; ii < inum; ii++) history->store[ilist[ii]].swap(next[ilist[ii]]);
+    history->update_maxexchange();
+  }
+}
+
+static constexpr double JOINT_TOL = 1e-9;    // a closest point this close (relative) to a segment end is at it
+
+double PairFiberContact::joint_weight(int u, double s, int v) const
+{
+  double weight = 1.0;
+  for (const int side : {-1, 1})
+    if (weight > 0.0) weight *= joint_share(u, s, side, v);
+  return weight;
+}
+
+double PairFiberContact::joint_share(int u, double s, int side, int v) const
+{
+  const double *hl = atom->dvector[hl_index], *radius = atom->radius;
+  const double ell = radius[u];
+  // u's closest point, when not clamped at J, is the foot su itself: further
+  // than ell (+ tol) from J it keeps the whole contact (rho = 1 or su > sw)
+  if (hl[u] - side * s > ell + 2.0 * JOINT_TOL * (hl[u] + hl_max)) return 1.0;
+  const int w = joint_neighbor(u, side);
+  if (w < 0) return 1.0;
+  // a neighbour beyond h_cut + ell cannot change the share of a pair within
+  // h_cut (docs/model.md 5.1: the gaps of the legs differ by at most D)
+  double sw;
+  if (!(pair_gap(w, v, sw) < law(atom->type[w], atom->type[v]).normal.hcut + ell)) return 1.0;
+  const double tol = JOINT_TOL * (hl[u] + hl[w]);
+  return ContactJoint::share(foot_from_joint(u, side, v, hl[w]), foot_from_joint(w, -side, v, hl[u]), tol, ell,
+                             atom->tag[u] < atom->tag[w]);
+}
+
+double PairFiberContact::foot_from_joint(int u, int side, int v, double ext) const
+{
+  double **x = atom->x, **quat = atom->quat;
+  const double *hl = atom->dvector[hl_index];
+  double pu[3], pv[3];
+  quat_axis(quat[u], pu);
+  quat_axis(quat[v], pv);
+  // u continued through J by 2 ext: centre moved by ext towards J
+  const double r[3] = {x[u][0] + side * ext * pu[0] - x[v][0], x[u][1] + side * ext * pu[1] - x[v][1],
+                       x[u][2] + side * ext * pu[2] - x[v][2]};
+  const auto cp = FiberGeometry::closest_points(r, pu, hl[u] + ext, pv, hl[v]);
+  return hl[u] - side * (cp.s + side * ext);
+}
+
+int PairFiberContact::joint_neighbor(int u, int side) const
+{
+  const tagint t = atom->tag[u] + side;
+  if (t < 1 || t > atom->map_tag_max) return -1;    // atom->map does not check its range
+  const int m = atom->map(t);
+  if (m < 0 || atom->molecule[m] != atom->molecule[u]) return -1;
+  const int w = domain->closest_image(u, m);
+  // the image at the joint must be on this rank (a ghost's neighbour may lie beyond the ghost cutoff)
+  double **x = atom->x;
+  const double *hl = atom->dvector[hl_index];
+  const double d[3] = {x[w][0] - x[u][0], x[w][1] - x[u][1], x[w][2] - x[u][2]};
+  if (dot(d, d) > 4.0 * (hl[u] + hl[w]) * (hl[u] + hl[w]))
+    error->one(FLERR, "pair_style fiber/contact: segment {} touches a fiber near its joint with segment {}, "
+               "whose image at the joint is not on this rank at step {}: use 'comm_modify cutoff {:.6g}' "
+               "(pair cutoff + neighbor skin + 2 max(hl)) or larger", atom->tag[u], t, update->ntimestep,
+               (cut_user > 0.0 ? cut_user : cut_auto) + neighbor->skin + 2.0 * hl_max);
+  return w;
+}
+
+double PairFiberContact::pair_gap(int w, int v, double &sw) const
+{
+  const tagint *tag = atom->tag;
+  if (tag[w] == tag[v] || self_excluded(w, v)) return INFINITY;
+  // bonded within the fiber (1-2, 1-3, 1-4 along the chain) with special weight 0
+  const tagint apart = tag[w] > tag[v] ? tag[w] - tag[v] : tag[v] - tag[w];
+  if (atom->molecule[w] == atom->molecule[v] && apart <= 3 && force->special_lj[apart] == 0.0) return INFINITY;
+  double **x = atom->x, **quat = atom->quat;
+  const double *hl = atom->dvector[hl_index], *radius = atom->radius;
+  const bool first = tag[w] < tag[v];
+  const int a = first ? w : v, b = first ? v : w;
+  double pa[3], pb[3];
+  quat_axis(quat[a], pa);
+  quat_axis(quat[b], pb);
+  const double r[3] = {x[a][0] - x[b][0], x[a][1] - x[b][1], x[a][2] - x[b][2]};
+  const auto cp = FiberGeometry::closest_points(r, pa, hl[a], pb, hl[b]);
+  sw = first ? cp.s : cp.t;
+  return cp.dist - radius[a] - radius[b];
+}
+
+// the last step's history of the pair (x, partner), from x's store: local, or
+// the ghost copy on several ranks (in serial a ghost is an image of a local atom)
+const PairFiberContact::Entry *PairFiberContact::find_entry(int x, tagint partner) const
+{
+  if (x >= atom->nlocal) {
+    const int m = atom->map(atom->tag[x]);
+    if (m >= 0 && m < atom->nlocal)
+      x = m;
+    else if (comm->nprocs == 1)
+      return nullptr;
+  }
+  for (const auto &e : history->store[x])
+    if (e.partner == partner) return &e;
+  return nullptr;
+}
+
+/* The pair (i, j) has no history.  If one of its segments u has a neighbour w
+   whose closest point to the partner v is at their joint, the contact was w's
+   at the last step and has moved across the joint: it keeps w's spring and
+   state (the same axis point, continuous).  The lower ID's joints first, so
+   that both owners of the pair choose alike. */
+bool PairFiberContact::handed_over(int i, int j, Entry &e) const
+{
+  const tagint *tag = atom->tag;
+  const double *hl = atom->dvector[hl_index];
+  const int lower = tag[i] < tag[j] ? i : j, higher = lower == i ? j : i;
+  for (const int u : {lower, higher}) {
+    const int v = u == i ? j : i;
+    for (const int side : {-1, 1}) {
+      const int w = joint_neighbor(u, side);
+      double sw;
+      if (w < 0 || !law(atom->type[w], atom->type[v]).normal.active(pair_gap(w, v, sw)) ||
+          -side * sw < hl[w] * (1.0 - JOINT_TOL))
+        continue;
+      const Entry *old = find_entry(w, tag[v]);
+      if (!old) old = find_entry(v, tag[w]);
+      if (!old) continue;
+      // the spring is stored lower ID first
+      const double flip = (tag[w] < tag[v]) == (tag[u] < tag[v]) ? 1.0 : -1.0;
+      for (int k = 0; k < 3; k++) e.value[k] = flip * old->value[k];
+      e.value[3] = old->value[3];
+      return true;
+    }
+  }
+  return false;
 }
 
 void PairFiberContact::write_restart(FILE *fp)

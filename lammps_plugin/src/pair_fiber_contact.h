@@ -12,6 +12,7 @@
 
 #include "contact_normal.h"
 #include "contact_tangential.h"
+#include "fix_fiber_contact_history.h"
 
 #include <set>
 #include <utility>
@@ -93,6 +94,7 @@ class PairFiberContact : public Pair {
   int nrow;                 // ntypes + 1
   double cut_user;          // 0: cutoff from the segment sizes
   double cut_auto;
+  double hl_max;            // largest segment half-length (at init)
   int hl_index;
   class FixFiberContactHistory *history;
 
@@ -101,6 +103,27 @@ class PairFiberContact : public Pair {
   void allocate();
   std::set<std::pair<tagint, tagint>> self_pairs;    // (lower, higher) atom IDs
   void build_self_exclusions();
+
+  /* A contact near a joint is shared with the neighbouring segment
+     (docs/model.md section 5.1, contact_joint.h): the weight of the pair
+     (u, v) on u's side, the product of u's shares at its two joints; u's
+     closest point to v is at s. */
+  double joint_weight(int u, double s, int v) const;
+  double joint_share(int u, double s, int side, int v) const;
+  // position from u's joint on sign side (positive into u) of the point of u's
+  // axis line, continued through the joint by 2 ext, closest to v's axis
+  double foot_from_joint(int u, int side, int v, double ext) const;
+  // u's chain neighbour at the end of sign side (the joint with ID +-1 of the
+  // fiber), as its image nearest u; -1 at a free end
+  int joint_neighbor(int u, int side) const;
+  // the gap of w and v (INFINITY if they are no contact pair); sw: the closest point on w
+  double pair_gap(int w, int v, double &sw) const;
+  // a new contact that has just crossed a joint continues with the history of
+  // the pair it comes from (its values into e); false if there is none
+  using Entry = FixFiberContactHistory::Entry;
+  bool handed_over(int i, int j, Entry &e) const;
+  const Entry *find_entry(int x, tagint partner) const;
+  std::vector<std::vector<Entry>> next;    // the history being written this step
   template <class Visit> void for_each_neighbor_gap(Visit visit) const;
 };
 

@@ -4,10 +4,65 @@ from __future__ import annotations
 import MDAnalysis as mda
 import numpy as np
 
-from ..placement import plugin_segment_gap, segment_gaps
+import ctypes
+
+from ..placement import segment_gaps
 from .base import FiberAnalysis
 
 _ROWS = 256    # segments per block of the pre-screen, to bound its memory (rows x n x 3 doubles)
+_JOINT_TOL = 1e-9    # pair_fiber_contact.cpp: a closest point this close (relative) to an end is at it
+
+
+def _gap_and_arms(xi, pi, li, bi, xj, pj, lj, bj) -> tuple[float, float, float]:
+    """The plugin's gap (``fibercore_segment_gap``) and the axial coordinates s, t of
+    the closest points on i and j; ``xj`` is the image to use."""
+    from .._runtime import fibercore
+
+    f = fibercore().fibercore_segment_gap
+    f.restype = ctypes.c_double
+    vec = ctypes.c_double * 3
+    ci, cj = vec(), vec()
+    h = f(vec(*xi), vec(*pi), ctypes.c_double(li), ctypes.c_double(bi), vec(*xj), vec(*pj), ctypes.c_double(lj),
+          ctypes.c_double(bj), ci, cj)
+    return h, float(np.dot(np.array(ci[:]) - xi, pi)), float(np.dot(np.array(cj[:]) - xj, pj))
+
+
+def _foot(u, xu, side, v, xv, axes, hl, radius, ext) -> float:
+    """Position from u's joint on ``side`` (positive into u) of the point of u's axis
+    line, continued through the joint by ``2 ext``, closest to v's axis (the plugin's
+    ``foot_from_joint``)."""
+    c = xu + side * ext * axes[u]
+    _, s, _ = _gap_and_arms(c, axes[u], hl[u] + ext, radius[u], xv, axes[v], hl[v], radius[v])
+    return hl[u] - side * (s + side * ext)
+
+
+def _weight(u, xu, s, v, xv, x, axes, hl, radius, bonded, box, inv, h_cut) -> float:
+    """The plugin's joint rule (docs/model.md section 5.1): the share of the contact of
+    u (at image xu, closest point at s) with v (at xv) that u keeps at its joints, the
+    product of ``fibercore_joint_share`` at both ends."""
+    from .._runtime import fibercore
+
+    share = fibercore().fibercore_joint_share
+    share.restype = ctypes.c_double
+    ell, weight = radius[u], 1.0
+    for side in (-1, 1):
+        w = u + side
+        if hl[u] - side * s > ell + 2 * _JOINT_TOL * (hl[u] + hl.max()):
+            continue
+        if not 0 <= w < len(x) or not bonded[min(u, w)]:
+            continue
+        if w == v or (abs(w - v) == 1 and bonded[min(w, v)]):
+            continue    # w and v are no contact pair
+        d = x[w] - xu
+        xw = xu + d - box @ np.round(inv @ d)
+        h, _, _ = _gap_and_arms(xw, axes[w], hl[w], radius[w], xv, axes[v], hl[v], radius[v])
+        if not h < h_cut + ell:
+            continue
+        su = _foot(u, xu, side, v, xv, axes, hl, radius, hl[w])
+        sw = _foot(w, xw, -side, v, xv, axes, hl, radius, hl[u])
+        weight *= share(ctypes.c_double(su), ctypes.c_double(sw), ctypes.c_double(_JOINT_TOL * (hl[u] + hl[w])),
+                        ctypes.c_double(ell), ctypes.c_int(int(u < w)))
+    return weight
 
 
 def contact_pairs(x: np.ndarray, axes: np.ndarray, hl: np.ndarray, radius: np.ndarray, bonded: np.ndarray,
@@ -17,7 +72,9 @@ def contact_pairs(x: np.ndarray, axes: np.ndarray, hl: np.ndarray, radius: np.nd
     A contact is a pair whose surface gap ``h`` (``fibercore_segment_gap``, the
     plugin's kernel, with the minimum image of j in the tilted box) is below
     ``h_cut``; adjacent segments of a fiber (a bond between them, special weight 0)
-    are never in contact, other segments of the same fiber can be.
+    are never in contact, other segments of the same fiber can be.  Near a joint a
+    pair counts while it keeps a share of the contact (the plugin's joint rule,
+    docs/model.md section 5.1).
 
     Parameters
     ----------
@@ -54,8 +111,9 @@ def contact_pairs(x: np.ndarray, axes: np.ndarray, hl: np.ndarray, radius: np.nd
                 continue
             d = x[j] - x[i]
             xj = x[i] + d - box @ np.round(inv @ d)
-            h = plugin_segment_gap(x[i], axes[i], hl[i], radius[i], xj, axes[j], hl[j], radius[j])
-            if h < h_cut:
+            h, si, tj = _gap_and_arms(x[i], axes[i], hl[i], radius[i], xj, axes[j], hl[j], radius[j])
+            if h < h_cut and all(_weight(u, xu, su, v, xv, x, axes, hl, radius, bonded, box, inv, h_cut) > 0.0
+                                 for u, xu, su, v, xv in ((i, x[i], si, j, xj), (j, xj, tj, i, x[i]))):
                 found.append((i, j))
                 gaps.append(h)
     return np.array(found, dtype=int).reshape(-1, 2), np.array(gaps)
