@@ -13,7 +13,15 @@
    A Chain is reused from fiber to fiber and step to step: its buffers grow
    only, so a step allocates nothing once they have reached the longest fiber.
    One factorization per configuration serves every right-hand side
-   (apply_linear), which is what the implicit contact iterations need. */
+   (apply_linear), which is what the implicit contact iterations need.
+
+   A segment may carry a stiffness K (6x6 symmetric, in (v, omega); implicit
+   wall contacts): its loads are then those at the end of the step,
+   F - K (v, omega).  The force balance gives v_k = a'_k + M'_k (lambda_k -
+   lambda_{k-1}) - C_k omega_k with M' = (Z_t + K_vv)^-1, a' = M' (Z_t u +
+   F), C = M' K_vw, and the segment's torque row gains (K_ww - K_wv C) omega
+   + C^T (lambda_k - lambda_{k-1}) = ... - K_wv a': all within the band, so
+   the step stays one banded solve. */
 #ifndef FIBERLMP_FIBER_CHAIN_SOLVE_H
 #define FIBERLMP_FIBER_CHAIN_SOLVE_H
 
@@ -58,6 +66,9 @@ struct Segment {
   double u[3];                        // flow at r
   FiberDrag::Coefficients drag;    // of the hydrodynamic model (fiber_drag.h)
   double zt_par, zt_perp, zr_par, zr_perp, yh;
+  // implicit loads F - K (v, omega) (see above); K is read only if stiff
+  bool stiff = false;
+  double K[6][6];
 
   void set_drag(const FiberDrag::Coefficients &d)
   {
@@ -75,6 +86,7 @@ class Chain {
   {
     n_seg = N;
     mob.resize(9 * N);
+    cpl.assign(9 * N, 0.0);
     const int n = BLOCK * N - 3;
     sys.reset(n, BAND, BAND);
     for (int k = 0; k < N; k++) {
@@ -85,6 +97,7 @@ class Chain {
           const double pp = g.p[r] * g.p[c];
           m[3 * r + c] = g.frozen ? 0.0 : pp / g.zt_par + ((r == c) - pp) / g.zt_perp;
         }
+      if (g.stiff && !g.frozen) stiff_mobility(g, m, &cpl[9 * k]);
     }
     for (int k = 0; k < N; k++) {
       const Segment &g = s[k];
@@ -104,6 +117,18 @@ class Chain {
             if (k < N - 1) sys.at(o + r, o + 3 + c) = -sk[r][c];
             if (k > 0) sys.at(o + r, o - 3 + c) = -sk[r][c];
           }
+        if (g.stiff) {
+          // (K_ww - K_wv C) omega + C^T (lambda_k - lambda_k-1)
+          const double *C = &cpl[9 * k];
+          for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++) {
+              double kc = 0.0;
+              for (int m = 0; m < 3; m++) kc += g.K[m][3 + r] * C[3 * m + c];
+              sys.at(o + r, o + c) += g.K[3 + r][3 + c] - kc;
+              if (k < N - 1) sys.at(o + r, o + 3 + c) += C[3 * c + r];
+              if (k > 0) sys.at(o + r, o - 3 + c) -= C[3 * c + r];
+            }
+        }
       }
       if (k == N - 1) continue;
       const Segment &h = s[k + 1];
@@ -128,6 +153,9 @@ class Chain {
           sys.at(oj + r, oj + c) = -(mk[3 * r + c] + mh[3 * r + c]);
           if (k > 0) sys.at(oj + r, oj - BLOCK + c) = mk[3 * r + c];
           if (k + 2 < N) sys.at(oj + r, oj + BLOCK + c) = mh[3 * r + c];
+          // v_k carries -C_k omega_k
+          sys.at(oj + r, o + c) += cpl[9 * k + 3 * r + c];
+          sys.at(oj + r, o + BLOCK + c) -= cpl[9 * (k + 1) + 3 * r + c];
         }
       const double *H = hess + 9 * k;
       for (int r = 0; r < 3; r++)
@@ -158,6 +186,30 @@ class Chain {
   int n_seg = 0;
   BandedSystem sys;
   std::vector<double> mob, acc;    // M_k (9 per segment), a_k (3 per segment)
+  std::vector<double> cpl;         // C_k = M'_k K_vw,k (9 per segment; 0 without K)
+
+  // M' = (Z_t + K_vv)^-1 into m, C = M' K_vw into cp
+  static void stiff_mobility(const Segment &g, double *m, double *cp)
+  {
+    double z[3][3], zi[3][3];
+    for (int r = 0; r < 3; r++)
+      for (int c = 0; c < 3; c++)
+        z[r][c] = g.zt_perp * (r == c) + (g.zt_par - g.zt_perp) * g.p[r] * g.p[c] + g.K[r][c];
+    // adjugate over determinant: z is symmetric positive definite
+    for (int r = 0; r < 3; r++)
+      for (int c = 0; c < 3; c++) {
+        const int r1 = (c + 1) % 3, r2 = (c + 2) % 3, c1 = (r + 1) % 3, c2 = (r + 2) % 3;
+        zi[r][c] = z[r1][c1] * z[r2][c2] - z[r1][c2] * z[r2][c1];
+      }
+    const double det = z[0][0] * zi[0][0] + z[0][1] * zi[1][0] + z[0][2] * zi[2][0];
+    for (int r = 0; r < 3; r++)
+      for (int c = 0; c < 3; c++) zi[r][c] /= det;
+    for (int r = 0; r < 3; r++)
+      for (int c = 0; c < 3; c++) {
+        m[3 * r + c] = zi[r][c];
+        cp[3 * r + c] = zi[r][0] * g.K[0][3 + c] + zi[r][1] * g.K[1][3 + c] + zi[r][2] * g.K[2][3 + c];
+      }
+  }
 
   bool apply(const Segment *s, const Flow *flow, const double *df, const double *dtq, double *out)
   {
@@ -172,8 +224,14 @@ class Chain {
         F[c] = flow ? g.f[c] + g.body[c] : df[3 * k + c];
         T[c] = flow ? g.torque[c] : dtq[3 * k + c];
       }
+      if (g.stiff && flow && !g.frozen) {
+        // a' = M' (Z_t u + F): M' is not Z_t^-1
+        const double pu = g.p[0] * g.u[0] + g.p[1] * g.u[1] + g.p[2] * g.u[2];
+        for (int c = 0; c < 3; c++) F[c] += g.zt_perp * g.u[c] + (g.zt_par - g.zt_perp) * pu * g.p[c];
+      }
+      const bool add_u = flow && !g.stiff;
       for (int r = 0; r < 3; r++)
-        acc[3 * k + r] = g.frozen ? 0.0 : (flow ? g.u[r] : 0.0) + m[3 * r] * F[0] + m[3 * r + 1] * F[1] + m[3 * r + 2] * F[2];
+        acc[3 * k + r] = g.frozen ? 0.0 : (add_u ? g.u[r] : 0.0) + m[3 * r] * F[0] + m[3 * r + 1] * F[1] + m[3 * r + 2] * F[2];
       const int o = BLOCK * k;
       if (g.frozen) {
         for (int r = 0; r < 3; r++) x[o + r] = 0.0;
@@ -190,6 +248,9 @@ class Chain {
       } else {
         for (int r = 0; r < 3; r++) x[o + r] = T[r];
       }
+      if (g.stiff && !g.frozen)
+        for (int r = 0; r < 3; r++)
+          for (int c = 0; c < 3; c++) x[o + r] -= g.K[c][3 + r] * acc[3 * k + c];
     }
     for (int k = 0; k + 1 < N; k++) {
       const int oj = BLOCK * k + 3;
@@ -203,10 +264,11 @@ class Chain {
       double dl[3];
       for (int c = 0; c < 3; c++)
         dl[c] = (k < N - 1 ? x[BLOCK * k + 3 + c] : 0.0) - (k > 0 ? x[BLOCK * (k - 1) + 3 + c] : 0.0);
-      const double *m = &mob[9 * k];
+      const double *m = &mob[9 * k], *C = &cpl[9 * k], *w = &x[BLOCK * k];
       for (int r = 0; r < 3; r++) {
-        out[6 * k + r] = acc[3 * k + r] + m[3 * r] * dl[0] + m[3 * r + 1] * dl[1] + m[3 * r + 2] * dl[2];
-        out[6 * k + 3 + r] = x[BLOCK * k + r];
+        out[6 * k + r] = acc[3 * k + r] + m[3 * r] * dl[0] + m[3 * r + 1] * dl[1] + m[3 * r + 2] * dl[2] -
+            (C[3 * r] * w[0] + C[3 * r + 1] * w[1] + C[3 * r + 2] * w[2]);
+        out[6 * k + 3 + r] = w[r];
       }
     }
     return finite;
@@ -318,6 +380,8 @@ inline void add_stress(const Segment *s, int N, const double *vw, const Flow &fl
     double fh[3];
     for (int r = 0; r < 3; r++) {
       fh[r] = g.f[r];
+      if (g.stiff)
+        for (int c = 0; c < 3; c++) fh[r] -= g.K[r][c] * v[c] + g.K[r][3 + c] * w[c];
       for (int c = 0; c < 3; c++) {
         const double zt = g.zt_perp * (r == c) + (g.zt_par - g.zt_perp) * g.p[r] * g.p[c];
         fh[r] += zt * (g.u[c] - v[c]);

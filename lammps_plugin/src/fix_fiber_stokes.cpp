@@ -9,6 +9,7 @@
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
+#include "fix_fiber_wall.h"
 #include "force.h"
 #include "group.h"
 #include "memory.h"
@@ -193,6 +194,12 @@ void FixFiberStokes::init()
     int dim = 0;
     const auto *u = static_cast<const double *>(ifix->extract("fiber_flow", dim));
     if (u && dim == 1) flow_sources.push_back(u);
+  }
+  // implicit walls (fix fiber/wall)
+  stiff_walls.clear();
+  for (auto *ifix : modify->get_fix_list()) {
+    auto *wall = dynamic_cast<FixFiberWall *>(ifix);
+    if (wall && wall->implicit_contacts()) stiff_walls.push_back(wall);
   }
   // read_data leaves atom->quat at identity: take the orientations of the
   // Segments section here, before setup computes forces with them; after a
@@ -685,6 +692,9 @@ void FixFiberStokes::solve_one(FiberWork &fw, tagint mol, int head)
       g.f[c] = f[j][c];
       g.torque[c] = atom->torque[j][c];
     }
+    // implicit walls: their caps' stiffness (fix fiber/wall)
+    g.stiff = false;
+    for (auto *wall : stiff_walls) wall->couple(j, g, dt);
   }
 
   // joint laws at the start of the step: type check and implicit Hessians

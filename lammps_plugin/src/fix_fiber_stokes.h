@@ -55,6 +55,8 @@ class FixFiberStokes : public Fix {
   // uniform flows offered by other fixes (Fix::extract "fiber_flow", e.g. a
   // fiber/wall piston's plug flow), collected at init
   std::vector<const double *> flow_sources;
+  // fix fiber/wall with 'implicit yes': their caps' stiffness enters each fiber's step (solve_one)
+  std::vector<class FixFiberWall *> stiff_walls;
   int gravity_flag;
   double gravity[3], drho;
   int frozen_bit;

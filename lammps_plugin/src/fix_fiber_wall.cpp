@@ -19,16 +19,16 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 using namespace FiberMath;
 
-// fix ID group fiber/wall face coord F0 a h_cut [friction mu_s mu_k kt] [piston load drag]
+// fix ID group fiber/wall face coord F0 a h_cut [friction mu_s mu_k kt] [piston load drag] [implicit yes|no]
 FixFiberWall::FixFiberWall(LAMMPS *lmp, int narg, char **arg) :
     FixPerAtomState(lmp, narg, arg, NHIST), dim(2), side(1), coord(0.0), normal{0.0, 0.0, 0.0}, tangential{0.0, 0.0, 0.0},
-    piston(0), load(0.0), drag(0.0), speed(0.0), hl_index(-1),
-    stokes(nullptr)
+    piston(0), implicit(0), load(0.0), drag(0.0), drag_local(0.0), drag_fibers(0.0), drag_summed(false),
+    speed(0.0), hl_index(-1), stokes(nullptr)
 {
   const std::string me = fmt::format("fix fiber/wall {}", id);
   if (narg < 8)
     error->all(FLERR, "{}: expected 'fix ID group fiber/wall face coord F0 a h_cut [friction mu_s mu_k kt] "
-               "[piston load drag]', got {} arguments", me, narg - 3);
+               "[piston load drag] [implicit yes|no]', got {} arguments", me, narg - 3);
   const std::string face = arg[3];
   static const char *faces[6] = {"xlo", "xhi", "ylo", "yhi", "zlo", "zhi"};
   dim = -1;
@@ -66,8 +66,12 @@ FixFiberWall::FixFiberWall(LAMMPS *lmp, int narg, char **arg) :
       if (!(drag > 0.0)) error->all(FLERR, "{}: piston drag must be > 0 (got {})", me, drag);
       piston = 1;
       iarg += 3;
+    } else if (kw == "implicit") {
+      if (iarg + 1 >= narg) error->all(FLERR, "{}: keyword 'implicit' needs a value: yes or no", me);
+      implicit = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
     } else
-      error->all(FLERR, "{}: unknown keyword '{}' (known: friction piston)", me, kw);
+      error->all(FLERR, "{}: unknown keyword '{}' (known: friction piston implicit)", me, kw);
   }
 
   flow[0] = flow[1] = flow[2] = 0.0;
@@ -98,6 +102,9 @@ void FixFiberWall::init()
   stokes = nullptr;
   for (auto *ifix : modify->get_fix_list())
     if (!stokes) stokes = dynamic_cast<FixFiberStokes *>(ifix);
+  if (implicit && !stokes)
+    error->all(FLERR, "fix fiber/wall {}: 'implicit yes' needs fix fiber/stokes, whose solve takes the wall's "
+               "stiffness", id);
   if (piston) {
     bool after = false;
     for (auto *ifix : modify->get_fix_list()) {
@@ -124,21 +131,19 @@ void FixFiberWall::post_force(int)
   const double *radius = atom->radius, *hl = atom->dvector[hl_index];
   const double n[3] = {dim == 0 ? 1.0 * side : 0.0, dim == 1 ? 1.0 * side : 0.0, dim == 2 ? 1.0 * side : 0.0};
   const double c = side * coord;
+  const double dt = update->dt;
   const bool friction = tangential.active();
   // setup forces re-evaluate the stored friction state without adding slip
   // and without changing it
   const bool advance = !update->setupflag;
-  // local sums: normal force, contacts, energy, and (piston) the forces the
-  // segments feel from everything but the fluid and this wall, along n
-  double local[4] = {0.0, 0.0, 0.0, 0.0};
+  // the explicit piston's friction sees the speed it moved with
+  const double before = speed;
+  if (piston) update_speed(advance);
+  const double moving = implicit ? speed : before;
+  // local sums: normal force, contacts, energy
+  double local[3] = {0.0, 0.0, 0.0};
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
-    local[3] += dot(f[i], n);
-    if (piston && stokes) {
-      double fb[3];
-      stokes->body_force(i, fb);
-      local[3] += dot(fb, n);
-    }
     double p[3];
     quat_axis(quat[i], p);
     for (int cap = 0; cap < 2; cap++) {
@@ -155,12 +160,21 @@ void FixFiberWall::post_force(int)
         reset_cap(hc);
         continue;
       }
+      if (implicit && moving != 0.0) {
+        // the wall moves over the step: k w J of the end-of-step force (wall_contact.h)
+        const double kw = dt * normal.a * fn * moving;
+        for (int k = 0; k < 3; k++) fi[k] += kw * n[k];
+        const double arm[3] = {s * p[0], s * p[1], s * p[2]};
+        double an[3];
+        cross(arm, n, an);
+        for (int k = 0; k < 3; k++) ti[k] += kw * an[k];
+      }
       if (friction) {
         if (hc[4] == 0.0) reset_cap(hc), hc[4] = 1.0;
         const double arm[3] = {s * p[0], s * p[1], s * p[2]};
         double w[3], vrel[3], ft[3], tt[3];
         cross(omega[i], arm, w);
-        for (int k = 0; k < 3; k++) vrel[k] = v[i][k] + w[k] - speed * n[k];
+        for (int k = 0; k < 3; k++) vrel[k] = v[i][k] + w[k] - moving * n[k];
         tangential.apply(hc, hc[3], n, vrel, update->dt, advance, fn, ft);
         cross(arm, ft, tt);
         for (int k = 0; k < 3; k++) fi[k] += ft[k], ti[k] += tt[k];
@@ -174,19 +188,84 @@ void FixFiberWall::post_force(int)
       local[2] += normal.energy(h);
     }
   }
-  double all[4];
-  MPI_Allreduce(local, all, 4, MPI_DOUBLE, MPI_SUM, world);
-  for (int k = 0; k < 3; k++) sums[k] = all[k];
-  if (piston) {
-    /* Inertialess piston: load = drag * speed + the segments' push + the
-       fluid's drag on the segments, which the fluid passes on to the piston.
-       Every segment is in force balance, so that drag is minus all other
-       forces on them (weight included): the push cancels and what remains
-       is the load and the segments' weight less what the other walls (the
-       screen) hold; what the screen holds does not drive the flow. */
-    speed = (load + all[3]) / drag;
-    for (int k = 0; k < 3; k++) flow[k] = speed * n[k];
+  MPI_Allreduce(local, sums, 3, MPI_DOUBLE, MPI_SUM, world);
+}
+
+/* Inertialess piston: load = drag * speed + the segments' push + the fluid's
+   drag on the segments, which the fluid passes on to the piston.  Every
+   segment is in force balance, so that drag is minus all other forces on
+   them (weight included): the push cancels and what remains is the load and
+   the segments' weight less what the other walls (the screen) hold, r(speed)
+   = load + push(speed) - drag speed = 0; what the screen holds does not drive
+   the flow.  Explicit: speed = (load + push) / drag with the forces of the
+   step's start.  Implicit (docs/model.md 7.4): the screen's share responds
+   to the speed within the step, up to the drag of all the group's segments
+   (the plug flow pushes every held segment onto the screen) plus the
+   stiffness k of the piston's own caps (its motion compresses them), so one
+   Newton step on r per time step with that bound of the slope,
+   speed += r / (drag + drag_fibers + sum k), contracts for any dt and is
+   exact at rest. */
+void FixFiberWall::update_speed(bool advance)
+{
+  double **x = atom->x, **f = atom->f, **quat = atom->quat;
+  const double *radius = atom->radius, *hl = atom->dvector[hl_index];
+  const double n[3] = {dim == 0 ? 1.0 * side : 0.0, dim == 1 ? 1.0 * side : 0.0, dim == 2 ? 1.0 * side : 0.0};
+  const double c = side * coord;
+  // the forces the segments feel from everything but the fluid and this wall, along n;
+  // the stiffness of this wall's caps; the drag of the last solve
+  double local[3] = {0.0, 0.0, drag_summed ? drag_local : 0.0};
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    local[0] += dot(f[i], n);
+    if (stokes) {
+      double fb[3];
+      stokes->body_force(i, fb);
+      local[0] += dot(fb, n);
+    }
+    if (!implicit) continue;
+    double p[3];
+    quat_axis(quat[i], p);
+    for (int cap = 0; cap < 2; cap++) {
+      const double h = WallContact::cap_gap(x[i], p, cap ? hl[i] : -hl[i], radius[i], n, c);
+      if (normal.active(h)) local[1] += update->dt * normal.a * normal.force(h);
+    }
   }
+  double all[3];
+  MPI_Allreduce(local, all, 3, MPI_DOUBLE, MPI_SUM, world);
+  if (drag_summed) drag_fibers = all[2];
+  drag_summed = false;
+  drag_local = 0.0;
+  if (!implicit)
+    speed = (load + all[0]) / drag;
+  else if (advance)
+    speed += (load + all[0] - drag * speed) / (drag + drag_fibers + all[1]);
+  for (int k = 0; k < 3; k++) flow[k] = speed * n[k];
+}
+
+void FixFiberWall::couple(int i, FiberChain::Segment &g, double dt)
+{
+  if (!(atom->mask[i] & groupbit) || g.frozen) return;
+  const double n[3] = {dim == 0 ? 1.0 * side : 0.0, dim == 1 ? 1.0 * side : 0.0, dim == 2 ? 1.0 * side : 0.0};
+  if (piston) {
+    const double pn = dot(g.p, n);
+    drag_local += g.zt_perp + (g.zt_par - g.zt_perp) * pn * pn;
+    drag_summed = true;
+  }
+  double K[6][6] = {};
+  double k = 0.0;
+  for (int cap = 0; cap < 2; cap++) {
+    const double s = cap ? g.l : -g.l;
+    k += WallContact::add_cap_stiffness(normal, WallContact::cap_gap(g.r, g.p, s, g.b, n, side * coord), s, g.p,
+                                        n, dt, K);
+  }
+  if (k == 0.0) return;
+  if (!g.stiff) {
+    g.stiff = true;
+    for (int r = 0; r < 6; r++)
+      for (int c = 0; c < 6; c++) g.K[r][c] = 0.0;
+  }
+  for (int r = 0; r < 6; r++)
+    for (int c = 0; c < 6; c++) g.K[r][c] += K[r][c];
 }
 
 double FixFiberWall::compute_scalar() { return sums[2]; }
@@ -213,15 +292,24 @@ void *FixFiberWall::extract(const char *name, int &dimension)
   return nullptr;
 }
 
+// an implicit piston's speed is its own state (one Newton step per time step)
 void FixFiberWall::write_restart(FILE *fp)
 {
-  const double list[1] = {coord};
+  const double list[3] = {coord, speed, drag_fibers};
   const int size = sizeof(list);
   fwrite(&size, sizeof(int), 1, fp);
-  fwrite(list, sizeof(double), 1, fp);
+  fwrite(list, sizeof(double), 3, fp);
 }
 
-void FixFiberWall::restart(char *buf) { coord = reinterpret_cast<double *>(buf)[0]; }
+void FixFiberWall::restart(char *buf)
+{
+  const auto *list = reinterpret_cast<double *>(buf);
+  coord = list[0];
+  speed = list[1];
+  drag_fibers = list[2];
+  for (int k = 0; k < 3; k++) flow[k] = 0.0;
+  flow[dim] = side * speed;
+}
 
 // no contact: no spring, sticking when it forms
 void FixFiberWall::reset_cap(double *h)

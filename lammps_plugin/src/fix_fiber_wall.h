@@ -11,6 +11,7 @@
 
 #include "contact_normal.h"
 #include "contact_tangential.h"
+#include "fiber_chain_solve.h"
 
 namespace LAMMPS_NS {
 
@@ -30,6 +31,12 @@ class FixFiberWall : public FixPerAtomState {
   void restart(char *) override;
   void set_arrays(int) override;
 
+  // implicit yes: fix fiber/stokes asks for each segment it solves (atom i,
+  // local or ghost, in the solving rank's frame g) the stiffness of this
+  // wall's caps, which enters the fiber's banded step (docs/model.md 7.4)
+  bool implicit_contacts() const { return implicit; }
+  void couple(int i, FiberChain::Segment &g, double dt);
+
  private:
   // per atom and cap (s = -l, +l): tangential spring xi (3), stick flag,
   // 1 while in contact
@@ -38,14 +45,20 @@ class FixFiberWall : public FixPerAtomState {
   double coord;        // plane position along dim
   ContactNormal::Exponential normal;
   ContactTangential::Coulomb tangential;
-  int piston;
+  int piston, implicit;
   double load, drag;   // piston: load along the inward normal, drag coefficient
+  // implicit piston: its group's drag along n, summed by couple() in the
+  // last solve (local) and over ranks, the bound of the fibers' share in the
+  // piston's Schur complement
+  double drag_local, drag_fibers;
+  bool drag_summed;
   double speed;        // plane velocity along the inward normal
   double flow[3];      // plug flow offered to fix fiber/stokes (the piston's velocity)
   double sums[3];      // normal force of the segments, caps in contact, energy
   int hl_index;
   const class FixFiberStokes *stokes;    // for the segments' weight
 
+  void update_speed(bool advance);
   static void reset_cap(double *);
 };
 

@@ -46,6 +46,23 @@ inline double add_cap_force(const ContactNormal::Exponential &law, double h, dou
   return fn;
 }
 
+/* Implicit form of the cap at s (gap h): over a step dt the gap grows by dt
+   (J.(v, omega) - w), J = (n, s p x n) and w the wall's velocity along n, so
+   the end-of-step force F(h) - k (J.(v, omega) - w) J with k = dt a F(h)
+   (-dF/dh = a F).  Adds k J J^T to the 6x6 stiffness K; returns k (0 beyond
+   the cutoff). */
+inline double add_cap_stiffness(const ContactNormal::Exponential &law, double h, double s, const double p[3],
+                                const double n[3], double dt, double K[6][6])
+{
+  if (!law.active(h)) return 0.0;
+  const double k = dt * law.a * law.force(h);
+  const double J[6] = {n[0], n[1], n[2], s * (p[1] * n[2] - p[2] * n[1]), s * (p[2] * n[0] - p[0] * n[2]),
+                       s * (p[0] * n[1] - p[1] * n[0])};
+  for (int r = 0; r < 6; r++)
+    for (int c = 0; c < 6; c++) K[r][c] += k * J[r] * J[c];
+  return k;
+}
+
 }    // namespace WallContact
 
 #endif
