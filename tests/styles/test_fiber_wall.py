@@ -29,11 +29,13 @@ def vector(lmp, fix: str, i: int) -> float:
     return lmp.extract_fix(fix, LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, i)
 
 
-def press(tmp_path, fibers, z_piston, dt=0.01, piston=f"piston {W!r} {ZETA!r}", screen_extra="", **dyn):
-    forces = [f"fix screen all fiber/wall zlo 0.0 {LAW_TEXT} {screen_extra}",
-              f"fix piston all fiber/wall zhi {z_piston!r} {LAW_TEXT} {piston}"]
+def press(tmp_path, fibers, z_piston, dt=0.01, piston=f"piston {W!r} {ZETA!r}", screen_extra="", implicit=False,
+          scheme="explicit", **dyn):
+    walls = " implicit yes" if implicit else ""
+    forces = [f"fix screen all fiber/wall zlo 0.0 {LAW_TEXT} {screen_extra}{walls}",
+              f"fix piston all fiber/wall zhi {z_piston!r} {LAW_TEXT} {piston}{walls}"]
     return bounded_lammps(tmp_path, fibers, JT, Dynamics(eta=1.0, dt=dt, ghost_cutoff=5.0, **dyn), BOX, forces,
-                          contacts=Contacts(*LAW))
+                          contacts=Contacts(*LAW, scheme=scheme))
 
 
 def gaps(lmp, z_plane, above):
@@ -49,19 +51,25 @@ def cap_gaps(lmp, z_plane):
     return np.concatenate([z_plane - (x[:, 2] + s * hl * pz) - b for s in (-1.0, 1.0)])
 
 
-@pytest.mark.parametrize("drho,dt", [(0.0, 0.01), (2.0, 0.005)])
-def test_piston_presses_fibers_onto_the_screen_and_comes_to_rest_under_its_load(tmp_path, drho, dt):
+@pytest.mark.parametrize("drho,dt,implicit", [(0.0, 0.01, False), (2.0, 0.005, False), (0.0, 0.1, True),
+                                              (2.0, 0.1, True)])
+def test_piston_presses_fibers_onto_the_screen_and_comes_to_rest_under_its_load(tmp_path, drho, dt, implicit):
     """Six fibers fall with the plug flow (and their weight) onto the screen, the
     piston follows and comes to rest on them; no segment ever reaches through
     either plane, and at rest the load equals the push of the segments on the
     piston, computed here from their positions with the contact law, while the
-    screen carries the load and the fibers' weight."""
+    screen carries the load and the fibers' weight.  With implicit walls also at
+    10 times the step, where the explicit piston (dt a W / zeta = 2) is unstable;
+    there the fiber contacts are implicit too."""
     fibers = layered_fibers(6, 4, L_SEG, B, 6.0, 0.15, 0.2, seed=1, tilt=0.02)
     weight = drho * np.pi * B**2 * 2 * L_SEG * 24
-    lmp = press(tmp_path, fibers, 1.45, dt=dt, gravity=(0.0, 0.0, -1.0, drho) if drho else None)
+    big = dt > 0.01
+    lmp = press(tmp_path, fibers, 1.45, dt=dt, gravity=(0.0, 0.0, -1.0, drho) if drho else None, implicit=implicit,
+                scheme="implicit" if big else "explicit", order=1 if big else 2)
     lowest = np.inf
-    for _ in range(round(60 * 0.01 / dt) + (20 if drho else 0)):
-        lmp.command("run 100 post no")
+    chunk = 10 if big else 100
+    for _ in range(round(60 * 0.01 / dt) * 100 // chunk + (20 if drho else 0)):
+        lmp.command(f"run {chunk} post no")
         zp = vector(lmp, "piston", 0)
         lowest = min(lowest, gaps(lmp, 0.0, True).min(), gaps(lmp, zp, False).min())
         assert lowest > 0.0
@@ -117,12 +125,48 @@ def test_friction_on_the_screen(tmp_path, drive, sticks):
         assert v[:, 0] == pytest.approx(u - mu_k * weight / zp, rel=1e-9)
 
 
-def test_restart_continues_a_pressing_run_exactly(tmp_path):
-    """The piston's position and the wall friction history go with the restart
-    file: write_restart mid-run and read_restart continue as if uninterrupted."""
+def test_implicit_screen_converges_to_the_explicit_one_and_holds_far_beyond_its_limit(tmp_path):
+    """A segment pressed flat on the screen by a constant load w (its weight),
+    started a decay length above its rest: the explicit law's limit is dt a w
+    max(1/zt_perp, l^2/zr_perp) < 2 (both caps, translation and rocking).  The
+    implicit walls' trajectory approaches the explicit one at small steps to first
+    order in dt, and at 20 and 100 times the explicit limit the segment rests at
+    the analytic gap ln(2 F0 / w) / a with the screen carrying exactly w."""
+    F0, a, _ = LAW
+    w = 2.0
+    drho = w / (np.pi * B**2 * 2 * L_SEG)
+    d = SegmentDrag.of(1.0, L_SEG, B)
+    limit = 2.0 / (a * w * max(1.0 / d.zt_perp, L_SEG**2 / d.zr_perp))
+    rest = np.log(2.0 * F0 / w) / a
+
+    def run(name, dt, steps, implicit):
+        fiber = [straight(1, L_SEG, B, direction=(1.0, 0.2, 0.5 / a), centre=(0.0, 0.0, B + rest + 1.0 / a))]
+        lmp = press(tmp_path / name, fiber, 5.0, dt=dt, piston="", implicit=implicit, order=1,
+                    gravity=(0.0, 0.0, -1.0, drho))
+        lmp.command(f"run {steps}")
+        state = np.concatenate([local_by_id(lmp, "x")[0], local_by_id(lmp, "quat")[0]]), vector(lmp, "screen", 2)
+        lmp.close()
+        return state
+
+    ref, _ = run("ref", limit / 64, 64, False)
+    err = [np.abs(run(f"i{k}", limit / 2**k, 2**k, True)[0] - ref).max() for k in (1, 2, 3)]
+    assert err[1] < 0.7 * err[0] and err[2] < 0.7 * err[1]       # first order (the reference's own error aside)
+    assert err[2] < 0.02 / a                                     # of the start's 1 / a off rest
+    for times in (20, 100):
+        state, force = run(f"big{times}", times * limit, 50, True)
+        assert force == pytest.approx(w, rel=1e-9)
+        assert state[2] == pytest.approx(B + rest, abs=1e-9)
+
+
+@pytest.mark.parametrize("implicit", [False, True])
+def test_restart_continues_a_pressing_run_exactly(tmp_path, implicit):
+    """The piston's position (and, implicit, its speed and the fibers' drag of its
+    Newton step) and the wall friction history go with the restart file:
+    write_restart mid-run and read_restart continue as if uninterrupted."""
     fibers = layered_fibers(4, 4, L_SEG, B, 6.0, 0.15, 0.2, seed=3, tilt=0.02)
     friction = "friction 0.5 0.3 50.0"
-    lmp = press(tmp_path, fibers, 1.0, screen_extra=friction)
+    walls = " implicit yes" if implicit else ""
+    lmp = press(tmp_path, fibers, 1.0, screen_extra=friction, implicit=implicit)
     lmp.command("run 1500")
     lmp.command(f"write_restart {tmp_path}/press.restart")
     lmp.command("run 300")
@@ -134,8 +178,8 @@ def test_restart_continues_a_pressing_run_exactly(tmp_path):
         f"read_restart {tmp_path}/press.restart",
         "fix Segments all property/atom d_hl d_qw d_qx d_qy d_qz ghost yes",
         "comm_modify vel yes cutoff 5.0",
-        f"fix screen all fiber/wall zlo 0.0 {LAW_TEXT} {friction}",
-        f"fix piston all fiber/wall zhi 1.0 {LAW_TEXT} piston {W!r} {ZETA!r}",
+        f"fix screen all fiber/wall zlo 0.0 {LAW_TEXT} {friction}{walls}",
+        f"fix piston all fiber/wall zhi 1.0 {LAW_TEXT} piston {W!r} {ZETA!r}{walls}",
         "fix dyn all fiber/stokes 1.0",
         "run 300",
     ])
@@ -154,6 +198,7 @@ def test_restart_continues_a_pressing_run_exactly(tmp_path):
     ("zhi 5.0 10 200 0.05 piston 1.0 0.0", "fix fiber/wall bad: piston drag must be > 0"),
     ("zhi 5.0 10 200 0.05 piston -1.0 1.0", "fix fiber/wall bad: piston load must be >= 0"),
     ("zhi 5.0 10 200 0.05 wobble 1", "fix fiber/wall bad: unknown keyword 'wobble'"),
+    ("zlo 0.0 10 200 0.05 implicit", "fix fiber/wall bad: keyword 'implicit' needs a value: yes or no"),
 ])
 def test_bad_wall_arguments(tmp_path, args, message):
     lmp = bounded_lammps(tmp_path, [straight(2, L_SEG, B, centre=(0, 0, 2.0))], JT,
