@@ -203,8 +203,9 @@ class Former:
 
     def walls(self, z_piston: float, load: float) -> list[str]:
         c, fr = self.scene.contacts, self.scene.formation
-        return [Wall("zlo", 0.0, c, fr.wall_friction).command("screen"),
-                Wall("zhi", z_piston, c, fr.wall_friction, load, piston_drag(self.scene, load)).command("piston")]
+        iw = fr.implicit_walls
+        return [Wall("zlo", 0.0, c, fr.wall_friction, implicit=iw).command("screen"),
+                Wall("zhi", z_piston, c, fr.wall_friction, load, piston_drag(self.scene, load), iw).command("piston")]
 
     def press(self, load: float, state: Rest | None) -> tuple[float, Rest]:
         """Press from ``state`` (None: the placement) under ``load`` until the piston rests."""
@@ -323,8 +324,9 @@ def elongate(scene: HandsheetScene, files: RunFiles, deck: Deck, rest: Rest) -> 
     el, s, c = scene.elongation, scene.sheet, scene.contacts
     grip = grips(scene)
     gauge = grip.x2 - grip.x1
-    forces = [Wall("zlo", 0.0, c, scene.formation.wall_friction).command("screen"),
-              Wall("zhi", rest.z_piston, c, scene.formation.wall_friction).command("piston")]
+    fr = scene.formation
+    forces = [Wall("zlo", 0.0, c, fr.wall_friction, implicit=fr.implicit_walls).command("screen"),
+              Wall("zhi", rest.z_piston, c, fr.wall_friction, implicit=fr.implicit_walls).command("piston")]
     steps = pull_steps(scene)
     n_samples = steps // el.sample_steps
     shots = sorted({int(round(k)) for k in np.linspace(0, n_samples, el.snapshots)}) if el.snapshots else []

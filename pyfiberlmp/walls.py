@@ -22,7 +22,9 @@ class Wall:
     """A plane ``face`` at ``coord`` with the contact law of ``law`` (its F0, a, h_cut,
     and its friction when ``friction`` and the law has mu_s > 0); a piston when
     ``load`` is given: pushed towards the fibers by ``load`` (force) against ``drag``
-    (force / velocity), with its velocity as the plug flow of fix fiber/stokes."""
+    (force / velocity), with its velocity as the plug flow of fix fiber/stokes.
+    ``implicit``: the wall's contacts enter the fibers' implicit step (fix fiber/wall
+    ``implicit yes``), a piston's speed too."""
 
     face: str
     coord: float
@@ -30,6 +32,7 @@ class Wall:
     friction: bool = False
     load: float | None = None
     drag: float = 0.0
+    implicit: bool = False
 
     def __post_init__(self) -> None:
         check(self.face in FACES, "Wall.face", f"must be one of {', '.join(FACES)}, got {self.face!r}")
@@ -45,6 +48,8 @@ class Wall:
             cmd += f" friction {num(c.mu_s)} {num(c.mu_k)} {num(c.kt)}"
         if self.load is not None:
             cmd += f" piston {num(self.load)} {num(self.drag)}"
+        if self.implicit:
+            cmd += " implicit yes"
         return cmd
 
 

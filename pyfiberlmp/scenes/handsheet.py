@@ -137,7 +137,10 @@ class FormationSpec:
     keep ``piston_step zeta_fiber / zeta_end`` (the contact's ``dt a F_N / zeta``) below 2,
     see ``pyfiberlmp check``.  ``fast_load`` > 0 adds the fast stage of the schedule
     (:mod:`pyfiberlmp.handsheet`): press under it from the placement down to the height
-    where the sheet would have ``fast_until x phi``, then search the load from there."""
+    where the sheet would have ``fast_until x phi``, then search the load from there.
+    ``implicit_walls``: screen and piston contacts in the fibers' implicit step and the
+    piston's speed by its bounded Newton step (fix fiber/wall ``implicit yes``, both
+    stages); ``piston_step`` then bounds only the landing (a linearized law per step)."""
 
     dt: float = 1e-3
     load: float = 1.0
@@ -150,6 +153,7 @@ class FormationSpec:
     piston_step: float = 0.5
     fast_load: float = 0.0
     fast_until: float = 0.7
+    implicit_walls: bool = False
 
     def __post_init__(self) -> None:
         for n in ("dt", "load", "rest"):
@@ -227,8 +231,13 @@ class HandsheetScene:
             self.cases()    # every swept case must be a valid scene
 
     def step_limits(self) -> dict[str, float]:
-        """The stable steps of the contact law for a segment (:func:`contact_step_limits`)."""
-        return contact_step_limits(self.fibers.radius, self.fibers.rest_shape().segment_drag, self.contacts)
+        """The stable steps of the contact law for a segment (:func:`contact_step_limits`).
+        With implicit contacts and implicit walls only the walls' friction spring is
+        explicit (fix fiber/wall ``implicit`` takes the normal law alone)."""
+        limits = contact_step_limits(self.fibers.radius, self.fibers.rest_shape().segment_drag, self.contacts)
+        if self.contacts.implicit and self.formation.implicit_walls:
+            return {k: v for k, v in limits.items() if "friction" in k and self.formation.wall_friction}
+        return limits
 
     @property
     def box(self) -> tuple[float, float, float]:
