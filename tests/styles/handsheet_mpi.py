@@ -1,5 +1,6 @@
 """A short handsheet run, pressing then pulling, saved for comparison between
-1 and 2 MPI ranks (test_handsheet_mpi.py).  Usage: handsheet_mpi.py OUTDIR"""
+1 and 2 MPI ranks (test_handsheet_mpi.py).  Usage: handsheet_mpi.py OUTDIR [implicit]
+(implicit: the walls' contacts in the fibers' step, fix fiber/wall 'implicit yes')"""
 import sys
 from pathlib import Path
 
@@ -20,14 +21,15 @@ def local_ids(lmp) -> list[int]:
     return np.asarray(lmp.numpy.extract_atom("id"))[:lmp.extract_global("nlocal")].tolist()
 
 
-def main(out: Path) -> None:
+def main(out: Path, implicit: bool) -> None:
     comm = MPI.COMM_WORLD
     fibers = layered_fibers(6, 4, 0.5, 0.05, 6.0, 0.15, 0.2, seed=7, tilt=0.02)
-    forces = [f"fix screen all fiber/wall zlo 0.0 {LAW_TEXT} {FRICTION}",
-              f"fix piston all fiber/wall zhi 1.45 {LAW_TEXT} piston 2.0 20.0"]
+    walls = " implicit yes" if implicit else ""
+    forces = [f"fix screen all fiber/wall zlo 0.0 {LAW_TEXT} {FRICTION}{walls}",
+              f"fix piston all fiber/wall zhi 1.45 {LAW_TEXT} piston 2.0 20.0{walls}"]
     # a flow along x carries the fibers across the ranks (and the sticking or
     # sliding friction springs of the screen with them)
-    lmp = bounded_lammps(out / f"run{comm.size}", fibers, [JointType(1.0, 0.67)],
+    lmp = bounded_lammps(out / f"run{comm.size}{'-implicit' if implicit else ''}", fibers, [JointType(1.0, 0.67)],
                          Dynamics(eta=1.0, dt=0.01, ghost_cutoff=5.0, flow=(0.3, 0.0, 0.0)),
                          Box((-3, -3, -0.5), (3, 3, 6.0)), forces,
                          contacts=Contacts(*LAW, mu_s=0.5, mu_k=0.3, kt=50.0), comm=comm,
@@ -39,16 +41,16 @@ def main(out: Path) -> None:
     zp = lmp.extract_fix("piston", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 0)
     # elongation: the piston held where it came to, grips at x = +-1.5
     lmp.commands_list(["unfix dyn", "unfix piston",
-                       f"fix piston all fiber/wall zhi {zp!r} {LAW_TEXT} {FRICTION}",
+                       f"fix piston all fiber/wall zhi {zp!r} {LAW_TEXT} {FRICTION}{walls}",
                        "fix grip all fiber/grip x -1.5 1.5 0.02", "fix dyn all fiber/stokes 1.0", "run 500"])
     owned = comm.allgather(lmp.extract_global("nlocal"))
     x = np.array(lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)
     q = np.array(lmp.gather_atoms("quat", 1, 4)).reshape(-1, 4)
     tension = lmp.extract_fix("grip", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 0)
     if comm.rank == 0:
-        np.savez(out / f"state-{comm.size}.npz", x=x, q=q, zp=zp, tension=tension, owned=owned, moved=moved)
+        np.savez(out / f"state-{comm.size}{'-implicit' if implicit else ''}.npz", x=x, q=q, zp=zp, tension=tension, owned=owned, moved=moved)
     lmp.close()
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]))
+    main(Path(sys.argv[1]), sys.argv[2:] == ["implicit"])

@@ -11,16 +11,19 @@ import pytest
 HERE = Path(__file__).resolve().parent
 
 
-def run(ranks: int, out: Path) -> dict:
+def run(ranks: int, out: Path, implicit: bool) -> dict:
     mpirun = Path(sys.executable).parent / "mpirun"
-    subprocess.run([str(mpirun), "-np", str(ranks), sys.executable, str(HERE / "handsheet_mpi.py"), str(out)],
-                   check=True, timeout=300, capture_output=True)
-    return dict(np.load(out / f"state-{ranks}.npz"))
+    subprocess.run([str(mpirun), "-np", str(ranks), sys.executable, str(HERE / "handsheet_mpi.py"), str(out)]
+                   + (["implicit"] if implicit else []), check=True, timeout=300, capture_output=True)
+    return dict(np.load(out / f"state-{ranks}{'-implicit' if implicit else ''}.npz"))
 
 
 @pytest.mark.mpi
-def test_one_and_two_ranks_agree(tmp_path):
-    a, b = run(1, tmp_path), run(2, tmp_path)
+@pytest.mark.parametrize("implicit", [False, True])
+def test_one_and_two_ranks_agree(tmp_path, implicit):
+    """Also with implicit walls, whose stiffness fix fiber/stokes takes for ghost
+    images of segments too, and the piston's Newton step summed over the ranks."""
+    a, b = run(1, tmp_path, implicit), run(2, tmp_path, implicit)
     assert min(b["owned"]) > 0                        # both ranks hold segments
     assert int(b["moved"]) > 0                        # and segments moved between them
     assert float(a["zp"]) < 1.0                       # the piston came down
