@@ -23,4 +23,19 @@ double fibercore_wall_contact(const double x[3], const double p[3], double l, do
   *gap = WallContact::plane_gap(x, p, l, b, n, c);
   return energy;
 }
+
+/* The implicit form of the same contact over a step dt: writes the 6x6
+   stiffness K (row-major, in (v, omega)) of both caps; returns the sum of
+   their k = dt a F. */
+double fibercore_wall_stiffness(const double x[3], const double p[3], double l, double b, const double n[3],
+                                double c, double F0, double a, double hcut, double dt, double *K)
+{
+  const ContactNormal::Exponential law{F0, a, hcut};
+  double k6[6][6] = {};
+  double k = 0.0;
+  for (const double s : {-l, l})
+    k += WallContact::add_cap_stiffness(law, WallContact::cap_gap(x, p, s, b, n, c), s, p, n, dt, k6);
+  for (int r = 0; r < 36; r++) K[r] = k6[r / 6][r % 6];
+  return k;
+}
 }

@@ -17,6 +17,7 @@ from pyfiberlmp.model import SegmentDrag
 D3 = ctypes.c_double * 3
 LIB = fibercore()
 LIB.fibercore_wall_contact.restype = ctypes.c_double
+LIB.fibercore_wall_stiffness.restype = ctypes.c_double
 F0, A, HCUT = 10.0, 20.0, 0.3
 
 
@@ -27,6 +28,15 @@ def contact(x, p, l, b, n, c):
                                    ctypes.c_double(c), ctypes.c_double(F0), ctypes.c_double(A),
                                    ctypes.c_double(HCUT), ctypes.byref(gap), f, t)
     return e, gap.value, np.array(f[:]), np.array(t[:])
+
+
+def stiffness(x, p, l, b, n, c, dt):
+    """The implicit contact's 6x6 stiffness (wall_contact.h add_cap_stiffness, both caps)."""
+    K = (ctypes.c_double * 36)()
+    LIB.fibercore_wall_stiffness(D3(*x), D3(*p), ctypes.c_double(l), ctypes.c_double(b), D3(*n),
+                                 ctypes.c_double(c), ctypes.c_double(F0), ctypes.c_double(A),
+                                 ctypes.c_double(HCUT), ctypes.c_double(dt), K)
+    return np.array(K[:]).reshape(6, 6)
 
 
 def unit(v):
@@ -134,3 +144,33 @@ def test_grip_force_moves_the_free_point_at_the_velocity(seed):
     mr = pp / z.zr_par + (np.eye(3) - pp) / z.zr_perp
     v, om = mt @ (fo + F), mr @ (to + np.cross(d, F))
     assert v + np.cross(om, d) == pytest.approx(w, rel=1e-10, abs=1e-12 * np.abs(w).max())
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_implicit_stiffness_is_dt_times_the_gap_derivative_of_the_loads(seed):
+    """K of the implicit wall is dt times minus the derivative of force and torque by
+    the segment's motion through the gap: central differences in the centre (force
+    and torque) and in a rotation of the axis (force; the torque's derivative there
+    also has the arm's own turn, F (e x s p) x n per cap, which K leaves out)."""
+    rng = np.random.default_rng(10 + seed)
+    n, p = unit(rng.normal(size=3)), unit(rng.normal(size=3))
+    l, b, c, dt = rng.uniform(0.2, 1.0), rng.uniform(0.02, 0.1), rng.uniform(-1, 1), rng.uniform(0.01, 0.1)
+    x = rng.normal(size=3)
+    x += (c + l * abs(n @ p) + b + rng.uniform(0.0, 0.05) - x @ n) * n       # the lower cap in reach
+    K = stiffness(x, p, l, b, n, c, dt)
+    assert np.allclose(K, K.T, rtol=0, atol=1e-14 * np.abs(K).max())
+    assert np.linalg.eigvalsh(K).min() > -1e-12 * np.abs(K).max()
+    eps, fd = 1e-6, np.zeros((6, 6))
+    for j in range(3):
+        e = np.eye(3)[j]
+        _, _, fp, tp = contact(x + eps * e, p, l, b, n, c)
+        _, _, fm, tm = contact(x - eps * e, p, l, b, n, c)
+        fd[:3, j], fd[3:, j] = (fp - fm) / (2 * eps), (tp - tm) / (2 * eps)
+        _, _, fp, tp = contact(x, Rotation.from_rotvec(eps * e).apply(p), l, b, n, c)
+        _, _, fm, tm = contact(x, Rotation.from_rotvec(-eps * e).apply(p), l, b, n, c)
+        fd[:3, 3 + j], fd[3:, 3 + j] = (fp - fm) / (2 * eps), (tp - tm) / (2 * eps)
+        for s in (-l, l):
+            h = (x + s * p) @ n - c - b
+            if h < HCUT:
+                fd[3:, 3 + j] -= F0 * np.exp(-A * h) * np.cross(np.cross(e, s * p), n)
+    assert -dt * fd == pytest.approx(K, abs=1e-6 * np.abs(K).max())
