@@ -278,32 +278,56 @@ class Former:
 CUT_OFFSETS = 64     # positions tried for the cut along the periodic x
 
 
-def cut_cell(lmp, width: float, planes: tuple[float, float]) -> tuple[float, int]:
+CUT_COMMANDS = [
+    # each fiber's centroid of the unwrapped x, on each of its atoms
+    "compute cut_fiber all chunk/atom molecule",
+    "compute cut_atom all property/atom xu quatw quati quatj quatk",
+    "variable cut_one atom 1",
+    "compute cut_sums all reduce/chunk cut_fiber sum c_cut_atom[1] v_cut_one",
+    "compute cut_spread all chunk/spread/atom cut_fiber c_cut_sums[*]",
+    "variable cut_centre atom c_cut_spread[1]/c_cut_spread[2]",
+    # the reach of a segment along x: l |p_x|, p = R(q) e_z
+    "variable cut_reach atom abs(2*d_hl*(c_cut_atom[3]*c_cut_atom[5]+c_cut_atom[2]*c_cut_atom[4]))",
+]
+
+
+def cut_cell(lmp, width: float, planes: tuple[float, float], comm=None) -> tuple[float, int]:
     """Cut the periodic cell across x: every fiber whole on the side of its centroid
     (unwrapped with its image flags), x non-periodic and shrink-wrapped.  The sheet is
     homogeneous along the periodic x, so where the cut lies is free: of ``CUT_OFFSETS``
     equally spaced positions x_c, the one whose grip ``planes`` (relative to the cut)
     cross the most segments on the side with fewer; the sheet is shifted by -x_c, so
-    the cut lies on the old box faces.  Returns x_c and that number of segments.  One
-    process: all atoms are local."""
+    the cut lies on the old box faces.  Returns x_c and that number of segments.  LAMMPS
+    commands and atom-style variables do the work, so any number of ranks (``comm``:
+    theirs, to sum the counts) cuts the same way."""
+    w = repr(float(width))
+    lmp.commands_list(CUT_COMMANDS + [
+        "variable cut_xc equal 0.0",
+        f"variable cut_x atom c_cut_atom[1]-v_cut_xc-{w}*floor((v_cut_centre-v_cut_xc)/{w}+0.5)",
+        *(f"variable cut_cross{k} atom (v_cut_x-v_cut_reach<{p!r})&&(v_cut_x+v_cut_reach>{p!r})"
+          for k, p in enumerate(planes)),
+        "run 0 post no"])    # initializes the computes
     n = lmp.extract_global("nlocal")
-    x = np.asarray(lmp.numpy.extract_atom("x"))
-    ix = (np.asarray(lmp.numpy.extract_atom("image")).astype(np.int64)[:n] & 1023) - 512   # low 10 bits: x image
-    xu = x[:n, 0] + ix * width
-    reach = np.abs(np.asarray(lmp.numpy.extract_atom("d_hl"))[:n]
-                   * quat_axes(np.asarray(lmp.numpy.extract_atom("quat"))[:n])[:, 0])
-    _, fiber = np.unique(np.asarray(lmp.numpy.extract_atom("molecule"))[:n], return_inverse=True)
-    centroid = (np.bincount(fiber, xu) / np.bincount(fiber))[fiber]
-    best = (-1, 0.0, xu)
+
+    def crossed(k: int) -> int:
+        here = int(round(float(np.sum(np.asarray(lmp.numpy.extract_variable(f"cut_cross{k}", "all", 1))[:n]))))
+        return here if comm is None else comm.allreduce(here)
+
+    best = (-1, 0.0)
     for xc in np.arange(CUT_OFFSETS) * width / CUT_OFFSETS:
-        cut = xu - xc - width * np.floor((centroid - xc) / width + 0.5)
-        crossed = min(int(np.sum((cut - reach < p) & (cut + reach > p))) for p in planes)
-        if crossed > best[0]:
-            best = (crossed, float(xc), cut)
-    lmp.command("change_box all boundary m p f")
-    x = np.asarray(lmp.numpy.extract_atom("x"))    # the view after change_box
-    x[:n, 0] = best[2]
-    lmp.command("set group all image 0 NULL NULL")
+        lmp.command(f"variable cut_xc equal {float(xc)!r}")
+        count = min(crossed(k) for k in range(len(planes)))
+        if count > best[0]:
+            best = (count, float(xc))
+    # the cut positions, stored by a run's setup while the x image flags hold, are set
+    # once x is no longer periodic (change_box would wrap them back into the old box)
+    lmp.commands_list([f"variable cut_xc equal {best[1]!r}", "fix cut_store all store/state 0 v_cut_x",
+                       "run 0 post no", "change_box all boundary m p f", "variable cut_new atom f_cut_store",
+                       "set group all x v_cut_new", "set group all image 0 NULL NULL", "unfix cut_store",
+                       *(f"variable {v} delete" for v in ("cut_xc", "cut_x", "cut_reach", "cut_one", "cut_centre",
+                                                          "cut_new",
+                                                          *(f"cut_cross{k}" for k in range(len(planes))))),
+                       *(f"uncompute {c}" for c in ("cut_spread", "cut_sums", "cut_atom", "cut_fiber"))])
     return best[1], best[0]
 
 

@@ -13,6 +13,7 @@ from handsheet_lab import LAW, LAW_TEXT, bounded_lammps, layered_fibers  # noqa:
 from pyfiberlmp.datafile import Box  # noqa: E402
 from pyfiberlmp.deck import Contacts, Dynamics  # noqa: E402
 from pyfiberlmp.fibers import JointType  # noqa: E402
+from pyfiberlmp.handsheet import cut_cell  # noqa: E402
 
 FRICTION = "friction 0.5 0.3 50.0"
 
@@ -39,16 +40,21 @@ def main(out: Path, implicit: bool) -> None:
     lmp.command("run 1500")
     moved = comm.allreduce(len(first ^ set(local_ids(lmp))))
     zp = lmp.extract_fix("piston", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 0)
-    # elongation: the piston held where it came to, grips at x = +-1.5
+    # elongation: the piston held where it came to, the cell cut across x (by LAMMPS
+    # commands, the fibers split between the ranks), grips at x = +-1.5
     lmp.commands_list(["unfix dyn", "unfix piston",
                        f"fix piston all fiber/wall zhi {zp!r} {LAW_TEXT} {FRICTION}{walls}",
-                       "fix grip all fiber/grip x -1.5 1.5 0.02", "fix dyn all fiber/stokes 1.0", "run 500"])
+                       "fix dyn all fiber/stokes 1.0", "run 0 post no"])
+    cut = cut_cell(lmp, 6.0, (-1.5, 1.5), comm)
+    lmp.commands_list(["unfix dyn", "fix grip all fiber/grip x -1.5 1.5 0.02", "fix dyn all fiber/stokes 1.0",
+                       "run 500"])
     owned = comm.allgather(lmp.extract_global("nlocal"))
     x = np.array(lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)
     q = np.array(lmp.gather_atoms("quat", 1, 4)).reshape(-1, 4)
     tension = lmp.extract_fix("grip", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 0)
     if comm.rank == 0:
-        np.savez(out / f"state-{comm.size}{'-implicit' if implicit else ''}.npz", x=x, q=q, zp=zp, tension=tension, owned=owned, moved=moved)
+        np.savez(out / f"state-{comm.size}{'-implicit' if implicit else ''}.npz", x=x, q=q, zp=zp, tension=tension, owned=owned, moved=moved,
+                 cut=cut)
     lmp.close()
 
 

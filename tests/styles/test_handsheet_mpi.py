@@ -1,6 +1,6 @@
 """A pressing and pulling run (walls with friction, piston, contacts with
-friction, grips), with segments moving between the ranks, gives the same
-trajectory on 1 and 2 MPI ranks."""
+friction, the cut of the cell, grips), with segments moving between the ranks,
+gives the same trajectory on 1 and 2 MPI ranks."""
 import subprocess
 import sys
 from pathlib import Path
@@ -28,6 +28,7 @@ def test_one_and_two_ranks_agree(tmp_path, implicit):
     assert int(b["moved"]) > 0                        # and segments moved between them
     assert float(a["zp"]) < 1.0                       # the piston came down
     assert float(a["tension"]) != 0.0
+    assert a["cut"][1] > 0 and np.all(a["cut"] == b["cut"])      # the same cut of the cell (x_c, segments gripped)
     assert abs(float(a["zp"]) - float(b["zp"])) < 1e-10
     assert abs(float(a["tension"]) - float(b["tension"])) < 1e-8 * abs(float(a["tension"]))
     d = a["x"] - b["x"]
