@@ -345,11 +345,16 @@ def limits(scene: HandsheetScene) -> list[str]:
     stable steps, the piston's ratio, the step counts, fibers, segments and memory."""
     fr, el, lim = scene.formation, scene.elongation, scene.step_limits()
     press, pull = press_steps(scene), pull_steps(scene)
-    return [*(f"formation: {line}" for line in step_lines(fr.dt, lim)),
-            f"formation: piston dt a load / drag = {fr.piston_step:g} < 1 (fix fiber/wall; its drag is "
-            f"dt a load / {fr.piston_step:g} under every load)",
-            f"formation: a fiber landing at the free fall speed on one crossing: dt a F_N / zeta_end = "
-            f"{landing_ratio(scene):.3g} (stable below 2 even where it lands on a segment end)",
+    if fr.implicit_walls:
+        piston = (f"formation: implicit walls: the piston falls at most {fr.piston_step:g} decay lengths a step "
+                  f"(its drag is dt a load / {fr.piston_step:g}; the linearized law's landing)")
+    else:
+        piston = (f"formation: piston dt a load / drag = {fr.piston_step:g} < 1 (fix fiber/wall; its drag is "
+                  f"dt a load / {fr.piston_step:g} under every load)")
+    landing = [] if scene.contacts.implicit else [
+        f"formation: a fiber landing at the free fall speed on one crossing: dt a F_N / zeta_end = "
+        f"{landing_ratio(scene):.3g} (stable below 2 even where it lands on a segment end)"]
+    return [*(f"formation: {line}" for line in step_lines(fr.dt, lim)), piston, *landing,
             *([f"formation: fast stage under load {fr.fast_load:g} down to z = "
                f"{scene.z_of(fr.fast_until * scene.sheet.phi):.4g} (phi {fr.fast_until * scene.sheet.phi:.4g})"]
               if fr.fast_load else []),

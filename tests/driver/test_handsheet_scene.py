@@ -66,6 +66,23 @@ def test_sheet_of_the_study_size_checks():
     assert main(["check", str(BENCH / "handsheet_sheet.toml")]) == 0
 
 
+def test_implicit_walls_and_contacts_leave_only_the_wall_friction_spring_to_bound_the_step():
+    """formation.implicit_walls writes 'implicit yes' on screen and piston; with
+    implicit segment contacts too, the contact law's step limits are gone but for the
+    walls' (explicit) friction spring; with explicit segment contacts they all stay."""
+    from pyfiberlmp.handsheet import Former
+    from pyfiberlmp.scenes.shear_limits import contact_step_limits
+    ref = parse_scene(tiny())
+    big = 20 * min(contact_step_limits(ref.fibers.radius, ref.fibers.rest_shape().segment_drag, ref.contacts).values())
+    with pytest.raises(ValueError, match=r"formation\.dt"):
+        parse_scene(tiny(formation__implicit_walls=True, formation__dt=big))
+    scene = parse_scene(tiny(formation__implicit_walls=True, contacts__scheme="implicit", formation__dt=2e-3))
+    assert list(scene.step_limits()) == [k for k in contact_step_limits(
+        scene.fibers.radius, scene.fibers.rest_shape().segment_drag, scene.contacts) if "friction" in k]
+    walls = Former(scene, None, None).walls(1.0, 2.0)
+    assert all(w.endswith(" implicit yes") for w in walls) and " piston " in walls[1]
+
+
 BAD = [
     ({"fibers__shape": "spiral"}, "fibers.shape"),
     ({"fibers__shape": "U", "fibers__theta_eq": 0.1, "fibers__curvature_radius": 1.0}, "fibers.curvature_radius"),
