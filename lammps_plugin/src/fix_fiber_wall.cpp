@@ -84,6 +84,9 @@ FixFiberWall::FixFiberWall(LAMMPS *lmp, int narg, char **arg) :
   extvector = 0;
   energy_global_flag = 0;
   restart_global = piston;
+  // implicit friction: the caps' stick flags go to ghost images, whose fibers
+  // another rank may solve
+  comm_forward = 2;
   start_state();
 }
 
@@ -189,6 +192,24 @@ void FixFiberWall::post_force(int)
     }
   }
   MPI_Allreduce(local, sums, 3, MPI_DOUBLE, MPI_SUM, world);
+  if (implicit && friction) comm->forward_comm(this);
+}
+
+int FixFiberWall::pack_forward_comm(int n, int *list, double *buf, int, int *)
+{
+  for (int k = 0; k < n; k++) {
+    buf[2 * k] = state[list[k]][3];
+    buf[2 * k + 1] = state[list[k]][NCAP + 3];
+  }
+  return 2 * n;
+}
+
+void FixFiberWall::unpack_forward_comm(int n, int first, double *buf)
+{
+  for (int k = 0; k < n; k++) {
+    state[first + k][3] = buf[2 * k];
+    state[first + k][NCAP + 3] = buf[2 * k + 1];
+  }
 }
 
 /* Inertialess piston: load = drag * speed + the segments' push + the fluid's
@@ -255,8 +276,13 @@ void FixFiberWall::couple(int i, FiberChain::Segment &g, double dt)
   double k = 0.0;
   for (int cap = 0; cap < 2; cap++) {
     const double s = cap ? g.l : -g.l;
-    k += WallContact::add_cap_stiffness(normal, WallContact::cap_gap(g.r, g.p, s, g.b, n, side * coord), s, g.p,
-                                        n, dt, K);
+    const double kc = WallContact::add_cap_stiffness(normal, WallContact::cap_gap(g.r, g.p, s, g.b, n, side * coord),
+                                                     s, g.p, n, dt, K);
+    // a sticking spring is implicit too (its explicit limit dt kt m < 2 counts the
+    // cap's rotational mobility l^2 / zr); a sliding one pulls mu_k F_N
+    if (kc > 0.0 && tangential.active() && state[i][NCAP * cap + 3] != 0.0)
+      WallContact::add_cap_spring_stiffness(tangential.kt, s, g.p, n, dt, K);
+    k += kc;
   }
   if (k == 0.0) return;
   if (!g.stiff) {

@@ -30,6 +30,8 @@ class FixFiberWall : public FixPerAtomState {
   void write_restart(FILE *) override;
   void restart(char *) override;
   void set_arrays(int) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
 
   // implicit yes: fix fiber/stokes asks for each segment it solves (atom i,
   // local or ghost, in the solving rank's frame g) the stiffness of this

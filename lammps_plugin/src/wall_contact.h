@@ -63,6 +63,27 @@ inline double add_cap_stiffness(const ContactNormal::Exponential &law, double h,
   return k;
 }
 
+/* Implicit form of a sticking friction spring kt at the cap s: its force
+   grows over the step by -dt kt P (v + omega x s p), P = I - n n the
+   tangential projection, i.e. by -dt kt J_t V with J_t = P (I, -[s p]x).
+   Adds dt kt J_t^T J_t to K. */
+inline void add_cap_spring_stiffness(double kt, double s, const double p[3], const double n[3], double dt,
+                                     double K[6][6])
+{
+  const double arm[3] = {s * p[0], s * p[1], s * p[2]};
+  for (int r = 0; r < 3; r++) {
+    double P[3], J[6];
+    for (int c = 0; c < 3; c++) P[c] = (r == c) - n[r] * n[c];
+    // row r of J_t: (P_r, -(P [arm]x)_r) = (P_r, arm x P_r)
+    J[0] = P[0], J[1] = P[1], J[2] = P[2];
+    J[3] = arm[1] * P[2] - arm[2] * P[1];
+    J[4] = arm[2] * P[0] - arm[0] * P[2];
+    J[5] = arm[0] * P[1] - arm[1] * P[0];
+    for (int a = 0; a < 6; a++)
+      for (int b = 0; b < 6; b++) K[a][b] += dt * kt * J[a] * J[b];
+  }
+}
+
 }    // namespace WallContact
 
 #endif

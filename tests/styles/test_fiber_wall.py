@@ -100,23 +100,27 @@ def test_plug_flow_is_the_piston_velocity_and_vanishes_when_held(tmp_path):
     assert np.abs(local_by_id(held, "v")).max() == 0.0
 
 
-@pytest.mark.parametrize("drive,sticks", [(0.5, True), (2.0, False)])
-def test_friction_on_the_screen(tmp_path, drive, sticks):
+@pytest.mark.parametrize("drive,sticks,dt", [(0.5, True, None), (2.0, False, None), (0.5, True, 0.1),
+                                             (2.0, False, 0.1)])
+def test_friction_on_the_screen(tmp_path, drive, sticks, dt):
     """A straight fiber lying on the screen under its weight (fiber/stokes
     gravity) in a flow along its axis: below mu_s times the weight it sticks
     and does not creep; above, it slides with the kinetic force mu_k weight
-    opposing the drag, v = u - mu_k w / zeta_par per segment."""
+    opposing the drag, v = u - mu_k w / zeta_par per segment.  With implicit
+    walls (dt given) also at 10 times the step, where the sticking spring is
+    implicit too."""
     mu_s, mu_k, kt = 0.4, 0.2, 50.0
     n_seg, drho, g = 4, 100.0, 1.0
     weight = drho * g * np.pi * B**2 * 2 * L_SEG                    # per segment
     zp = SegmentDrag.of(1.0, L_SEG, B).zt_par
     u = drive * mu_s * weight / zp                                   # drag of the fiber at rest: drive * mu_s * weight
     fiber = [straight(n_seg, L_SEG, B, direction=(1.0, 0.0, 0.0), centre=(0.0, 0.0, B + 0.02))]
-    lmp = press(tmp_path, fiber, 5.0, piston="", screen_extra=f"friction {mu_s!r} {mu_k!r} {kt!r}",
-                flow=(u, 0.0, 0.0), gravity=(0.0, 0.0, -g, drho))
-    lmp.command("run 400")
+    lmp = press(tmp_path, fiber, 5.0, dt=dt or 0.01, piston="", screen_extra=f"friction {mu_s!r} {mu_k!r} {kt!r}",
+                flow=(u, 0.0, 0.0), gravity=(0.0, 0.0, -g, drho), implicit=dt is not None)
+    steps = round(4.0 / (dt or 0.01))
+    lmp.command(f"run {steps}")
     x0 = local_by_id(lmp, "x")
-    lmp.command("run 100")
+    lmp.command(f"run {steps // 4}")
     v = local_by_id(lmp, "v")
     assert vector(lmp, "screen", 2) == pytest.approx(n_seg * weight, rel=1e-9)     # the screen carries the weight
     if sticks:
