@@ -137,7 +137,10 @@ class FormationSpec:
     keep ``piston_step zeta_fiber / zeta_end`` (the contact's ``dt a F_N / zeta``) below 2,
     see ``pyfiberlmp check``.  ``fast_load`` > 0 adds the fast stage of the schedule
     (:mod:`pyfiberlmp.handsheet`): press under it from the placement down to the height
-    where the sheet would have ``fast_until x phi``, then search the load from there."""
+    where the sheet would have ``fast_until x phi``, then search the load from there.
+    ``implicit_walls``: screen and piston contacts in the fibers' implicit step and the
+    piston's speed by its bounded Newton step (fix fiber/wall ``implicit yes``, both
+    stages); ``piston_step`` then bounds only the landing (a linearized law per step)."""
 
     dt: float = 1e-3
     load: float = 1.0
@@ -150,6 +153,7 @@ class FormationSpec:
     piston_step: float = 0.5
     fast_load: float = 0.0
     fast_until: float = 0.7
+    implicit_walls: bool = False
 
     def __post_init__(self) -> None:
         for n in ("dt", "load", "rest"):
@@ -227,8 +231,13 @@ class HandsheetScene:
             self.cases()    # every swept case must be a valid scene
 
     def step_limits(self) -> dict[str, float]:
-        """The stable steps of the contact law for a segment (:func:`contact_step_limits`)."""
-        return contact_step_limits(self.fibers.radius, self.fibers.rest_shape().segment_drag, self.contacts)
+        """The stable steps of the contact law for a segment (:func:`contact_step_limits`).
+        With implicit contacts and implicit walls only the walls' friction spring is
+        explicit (fix fiber/wall ``implicit`` takes the normal law alone)."""
+        limits = contact_step_limits(self.fibers.radius, self.fibers.rest_shape().segment_drag, self.contacts)
+        if self.contacts.implicit and self.formation.implicit_walls:
+            return {k: v for k, v in limits.items() if "friction" in k and self.formation.wall_friction}
+        return limits
 
     @property
     def box(self) -> tuple[float, float, float]:
@@ -336,11 +345,16 @@ def limits(scene: HandsheetScene) -> list[str]:
     stable steps, the piston's ratio, the step counts, fibers, segments and memory."""
     fr, el, lim = scene.formation, scene.elongation, scene.step_limits()
     press, pull = press_steps(scene), pull_steps(scene)
-    return [*(f"formation: {line}" for line in step_lines(fr.dt, lim)),
-            f"formation: piston dt a load / drag = {fr.piston_step:g} < 1 (fix fiber/wall; its drag is "
-            f"dt a load / {fr.piston_step:g} under every load)",
-            f"formation: a fiber landing at the free fall speed on one crossing: dt a F_N / zeta_end = "
-            f"{landing_ratio(scene):.3g} (stable below 2 even where it lands on a segment end)",
+    if fr.implicit_walls:
+        piston = (f"formation: implicit walls: the piston falls at most {fr.piston_step:g} decay lengths a step "
+                  f"(its drag is dt a load / {fr.piston_step:g}; the linearized law's landing)")
+    else:
+        piston = (f"formation: piston dt a load / drag = {fr.piston_step:g} < 1 (fix fiber/wall; its drag is "
+                  f"dt a load / {fr.piston_step:g} under every load)")
+    landing = [] if scene.contacts.implicit else [
+        f"formation: a fiber landing at the free fall speed on one crossing: dt a F_N / zeta_end = "
+        f"{landing_ratio(scene):.3g} (stable below 2 even where it lands on a segment end)"]
+    return [*(f"formation: {line}" for line in step_lines(fr.dt, lim)), piston, *landing,
             *([f"formation: fast stage under load {fr.fast_load:g} down to z = "
                f"{scene.z_of(fr.fast_until * scene.sheet.phi):.4g} (phi {fr.fast_until * scene.sheet.phi:.4g})"]
               if fr.fast_load else []),
