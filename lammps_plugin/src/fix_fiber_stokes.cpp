@@ -35,7 +35,7 @@ using namespace FiberMath;
 
 enum { COMM_JTYPE, COMM_VEC };
 // per slot of the gather: tag, x, quat, f, torque, hl, radius, frozen, joint type
-static constexpr int NSEG = 18;
+static constexpr int NSEG = 18;    // then one code per implicit wall (FixFiberWall::segment_code)
 // passes of Newton and stick/slip updates in one implicit contact step
 static constexpr int MAXPASS = 20;
 // each pass (a Newton step) solves its linear system to this fraction of its starting
@@ -638,7 +638,8 @@ void FixFiberStokes::solve_fibers()
   flow.set(g, c);
   double **x = atom->x, **f = atom->f, **quat = atom->quat, **torque = atom->torque;
   const double *hl = atom->dvector[hl_index], *radius = atom->radius;
-  gather.gather(NSEG, [&](int i, double *b) {
+  const int nfield = NSEG + static_cast<int>(stiff_walls.size());
+  gather.gather(nfield, [&](int i, double *b) {
     b[0] = static_cast<double>(atom->tag[i]);
     for (int c = 0; c < 3; c++) b[1 + c] = x[i][c], b[8 + c] = f[i][c], b[11 + c] = torque[i][c];
     for (int c = 0; c < 4; c++) b[4 + c] = quat[i][c];
@@ -646,6 +647,7 @@ void FixFiberStokes::solve_fibers()
     b[15] = radius[i];
     b[16] = frozen_bit && (atom->mask[i] & frozen_bit) ? 1.0 : 0.0;
     b[17] = jtype[i];
+    for (size_t w = 0; w < stiff_walls.size(); w++) b[NSEG + w] = stiff_walls[w]->segment_code(i);
   }, gseg);
   nwork = static_cast<int>(fiber_mol.size());
   if (static_cast<int>(work.size()) < nwork) work.resize(nwork);
@@ -714,6 +716,7 @@ void FixFiberStokes::solve_one(FiberWork &fw, tagint mol, const int *slots)
   const int N = mol_count[mol];
   const tagint first = mol_first[mol];
   const double dt = update->dt;
+  const int nfield = NSEG + static_cast<int>(stiff_walls.size());
 
   // the fiber unwrapped from its head: each segment where the minimum image of its
   // predecessor puts it, from the owners' positions (gathered in slots)
@@ -723,13 +726,13 @@ void FixFiberStokes::solve_one(FiberWork &fw, tagint mol, const int *slots)
   seg.resize(N);
   double along = 0.0;    // contour position of the segment's tail ('drag fiber')
   for (int k = 0; k < N; k++) {
-    const double *b = &gseg[NSEG * slots[k]];
+    const double *b = &gseg[nfield * slots[k]];
     if (static_cast<tagint>(b[0]) != first + k)
       error->one(FLERR, "fix fiber/stokes: the fiber gather is out of date (segment {} of fiber {} "
                  "expected, atom {} found) at step {}", first + k, mol, static_cast<tagint>(b[0]),
                  update->ntimestep);
     FiberChain::Segment &g = seg[k];
-    if (k > 0) unwrap_next(&gseg[NSEG * slots[k - 1] + 1], seg[k - 1].r, b + 1, g.r);
+    if (k > 0) unwrap_next(&gseg[nfield * slots[k - 1] + 1], seg[k - 1].r, b + 1, g.r);
     else
       for (int c = 0; c < 3; c++) g.r[c] = b[1 + c];
     g.frozen = b[16] != 0.0;
@@ -748,14 +751,14 @@ void FixFiberStokes::solve_one(FiberWork &fw, tagint mol, const int *slots)
     }
     // implicit walls: their caps' stiffness (fix fiber/wall)
     g.stiff = false;
-    for (auto *wall : stiff_walls) wall->couple(j, g, dt);
+    for (size_t w = 0; w < stiff_walls.size(); w++) stiff_walls[w]->couple(b[NSEG + w], g, dt);
   }
 
   // joint laws at the start of the step: type check and implicit Hessians
   auto *bond = fiber_bond;
   hess.resize(9 * (N > 1 ? N - 1 : 0));
   for (int k = 0; k + 1 < N; k++) {
-    const int type = static_cast<int>(gseg[NSEG * slots[k] + 17]);
+    const int type = static_cast<int>(gseg[nfield * slots[k] + 17]);
     if (type <= 0)
       error->one(FLERR, "fix fiber/stokes: segments {} and {} of fiber {} are not bonded",
                  first + k, first + k + 1, mol);

@@ -84,9 +84,6 @@ FixFiberWall::FixFiberWall(LAMMPS *lmp, int narg, char **arg) :
   extvector = 0;
   energy_global_flag = 0;
   restart_global = piston;
-  // implicit friction: the caps' stick flags go to ghost images, whose fibers
-  // another rank may solve
-  comm_forward = 2;
   start_state();
 }
 
@@ -192,24 +189,6 @@ void FixFiberWall::post_force(int)
     }
   }
   MPI_Allreduce(local, sums, 3, MPI_DOUBLE, MPI_SUM, world);
-  if (implicit && friction) comm->forward_comm(this);
-}
-
-int FixFiberWall::pack_forward_comm(int n, int *list, double *buf, int, int *)
-{
-  for (int k = 0; k < n; k++) {
-    buf[2 * k] = state[list[k]][3];
-    buf[2 * k + 1] = state[list[k]][NCAP + 3];
-  }
-  return 2 * n;
-}
-
-void FixFiberWall::unpack_forward_comm(int n, int first, double *buf)
-{
-  for (int k = 0; k < n; k++) {
-    state[first + k][3] = buf[2 * k];
-    state[first + k][NCAP + 3] = buf[2 * k + 1];
-  }
 }
 
 /* Inertialess piston: load = drag * speed + the segments' push + the fluid's
@@ -263,9 +242,17 @@ void FixFiberWall::update_speed(bool advance)
   for (int k = 0; k < 3; k++) flow[k] = speed * n[k];
 }
 
-void FixFiberWall::couple(int i, FiberChain::Segment &g, double dt)
+// what couple() needs of owned atom i: 0 outside the group, else 1 + the caps' stick flags (bits 1, 2)
+double FixFiberWall::segment_code(int i) const
 {
-  if (!(atom->mask[i] & groupbit) || g.frozen) return;
+  if (!(atom->mask[i] & groupbit)) return 0.0;
+  return 1.0 + (state[i][3] != 0.0 ? 2.0 : 0.0) + (state[i][NCAP + 3] != 0.0 ? 4.0 : 0.0);
+}
+
+void FixFiberWall::couple(double code, FiberChain::Segment &g, double dt)
+{
+  const int bits = static_cast<int>(code);
+  if (!(bits & 1) || g.frozen) return;
   const double n[3] = {dim == 0 ? 1.0 * side : 0.0, dim == 1 ? 1.0 * side : 0.0, dim == 2 ? 1.0 * side : 0.0};
   if (piston) {
     const double pn = dot(g.p, n);
@@ -280,7 +267,7 @@ void FixFiberWall::couple(int i, FiberChain::Segment &g, double dt)
                                                      s, g.p, n, dt, K);
     // a sticking spring is implicit too (its explicit limit dt kt m < 2 counts the
     // cap's rotational mobility l^2 / zr); a sliding one pulls mu_k F_N
-    if (kc > 0.0 && tangential.active() && state[i][NCAP * cap + 3] != 0.0)
+    if (kc > 0.0 && tangential.active() && (bits & (2 << cap)))
       WallContact::add_cap_spring_stiffness(tangential.kt, s, g.p, n, dt, K);
     k += kc;
   }

@@ -30,14 +30,14 @@ class FixFiberWall : public FixPerAtomState {
   void write_restart(FILE *) override;
   void restart(char *) override;
   void set_arrays(int) override;
-  int pack_forward_comm(int, int *, double *, int, int *) override;
-  void unpack_forward_comm(int, int, double *) override;
 
-  // implicit yes: fix fiber/stokes asks for each segment it solves (atom i,
-  // local or ghost, in the solving rank's frame g) the stiffness of this
-  // wall's caps, which enters the fiber's banded step (docs/model.md 7.4)
+  // implicit yes: fix fiber/stokes gathers each segment's code from its owner
+  // (owned atom i) to the rank solving its fiber, and asks there for the
+  // stiffness of this wall's caps on the segment g (in that rank's frame),
+  // which enters the fiber's banded step (docs/model.md 7.4)
   bool implicit_contacts() const { return implicit; }
-  void couple(int i, FiberChain::Segment &g, double dt);
+  double segment_code(int i) const;
+  void couple(double code, FiberChain::Segment &g, double dt);
 
  private:
   // per atom and cap (s = -l, +l): tangential spring xi (3), stick flag,
