@@ -30,16 +30,19 @@ using namespace FixConst;
 using namespace FiberMath;
 
 enum { COMM_FORCES, COMM_MOVE, COMM_JTYPE, COMM_VEC };
-// passes of Newton and stick/slip updates in one implicit contact step
+// passes of Newton and stick/slip updates in one implicit contact step (keyword passes)
 static constexpr int MAXPASS = 20;
 // each pass (a Newton step) solves its linear system to this fraction of its starting
 // residual: on floc_helix at 10x its explicit step, 0.3 takes the fewest Krylov
 // iterations a step (19, against 27 at 0.1 and 49 at 0.01)
 static constexpr double NEWTON_REDUCTION = 0.3;
 // after this many passes no link starts sliding, and a sliding link whose normal force
-// or direction has not settled sticks (sliding directions converge only linearly,
-// sticking links by Newton)
-static constexpr int JAMPASS = 3;
+// or direction has not settled sticks (a last resort before the fallback: a jammed
+// link holds for the whole step, an error of the order of its slip). With the
+// Newton tangent of the sliding direction no link of floc_helix jams at 10x its
+// explicit step; a jam at 3 passes held 6-8 links a step stuck beyond mu_s F_N
+// there and cut the order of convergence in dt to about 0.5
+static constexpr int JAMPASS = 10;
 // a link has settled when its forces move by less than this fraction of the
 // largest contact force
 static constexpr double NEWTON_TOL = 1e-6;
@@ -49,7 +52,8 @@ static constexpr int VA[3] = {0, 0, 1}, VB[3] = {1, 2, 2};
 FixFiberStokes::FixFiberStokes(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), eta(0.0), a_over_l(1.0), implicit(1), order(2), gravity_flag(0), drho(0.0),
     frozen_bit(0), hl_index(-1), nmax(0), move(nullptr), jtype(nullptr),
-    comm_mode(COMM_FORCES), nwork(0), contact_implicit(0), cg_maxiter(500), cg_iterations(0), cg_tol(1e-6),
+    comm_mode(COMM_FORCES), nwork(0), contact_implicit(0), cg_maxiter(500), cg_maxpass(MAXPASS), cg_iterations(0),
+    cg_tol(1e-6),
     cpair(nullptr), kry{}, commvec(nullptr)
 {
   if (narg < 4)
@@ -106,24 +110,26 @@ FixFiberStokes::FixFiberStokes(LAMMPS *lmp, int narg, char **arg) :
       drag_model = m == "fiber" ? FiberDrag::FIBER : FiberDrag::SEGMENT;
       iarg += 2;
     } else if (kw == "contacts") {
-      // contacts explicit | implicit [tol TOL] [maxiter N]
+      // contacts explicit | implicit [tol TOL] [maxiter N] [passes N]
       need(1, "contacts");
       const std::string mode = arg[iarg + 1];
       if (mode != "explicit" && mode != "implicit")
         error->all(FLERR, "fix fiber/stokes: contacts must be 'explicit' or 'implicit', got '{}'", mode);
       contact_implicit = mode == "implicit";
       iarg += 2;
-      while (iarg + 1 < narg && (std::string(arg[iarg]) == "tol" || std::string(arg[iarg]) == "maxiter")) {
-        if (std::string(arg[iarg]) == "tol") cg_tol = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-        else cg_maxiter = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
-        iarg += 2;
+      for (std::string k; iarg + 1 < narg && ((k = arg[iarg]) == "tol" || k == "maxiter" || k == "passes");
+           iarg += 2) {
+        if (k == "tol") cg_tol = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+        else if (k == "maxiter") cg_maxiter = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+        else cg_maxpass = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
       }
       // f_ID: Krylov iterations of the last step (all passes); maxiter is per pass
-      scalar_flag = contact_implicit;
-      extscalar = 0;
-      if (!(cg_tol > 0.0 && cg_tol < 1.0) || cg_maxiter < 1)
-        error->all(FLERR, "fix fiber/stokes: contacts implicit needs 0 < tol < 1 and maxiter >= 1 (got {} {})",
-                   cg_tol, cg_maxiter);
+      scalar_flag = vector_flag = contact_implicit;
+      extscalar = extvector = 0;
+      size_vector = NSTAT;
+      if (!(cg_tol > 0.0 && cg_tol < 1.0) || cg_maxiter < 1 || cg_maxpass < 1)
+        error->all(FLERR, "fix fiber/stokes: contacts implicit needs 0 < tol < 1, maxiter >= 1 and passes >= 1 "
+                   "(got {} {} {})", cg_tol, cg_maxiter, cg_maxpass);
     } else
       error->all(FLERR, "fix fiber/stokes: unknown keyword '{}' (known: implicit order flow gravity frozen "
                  "semiaxis drag contacts)", kw);
@@ -742,8 +748,11 @@ void FixFiberStokes::finish_one(FiberWork &fw)
 }
 
 /* Relative velocity w of the contact points of link lk from i's side, for
-   velocities relative to the flow p (the same on every image of an atom),
-   plus with g the share of the flow itself. */
+   velocities p relative to the flow at the segment centres (the same on every
+   image of an atom; rotation rates absolute), plus with g the share of the
+   flow itself: the flow at the centres, G rij (a rigid segment carries its
+   contact point with its centre's velocity and its rotation, not with the flow
+   at the point), as the pair takes it from the atoms' velocities. */
 static inline void link_velocity(const PairFiberContact::Link &lk, double **p, int i, const double (*g)[3],
                                  double w[3])
 {
@@ -752,28 +761,35 @@ static inline void link_velocity(const PairFiberContact::Link &lk, double **p, i
   cross(&p[lk.j][3], lk.arm_j, bw);
   for (int c = 0; c < 3; c++) w[c] = p[i][c] + aw[c] - p[lk.j][c] - bw[c];
   if (g) {
-    const double d[3] = {lk.rij[0] + lk.arm_i[0] - lk.arm_j[0], lk.rij[1] + lk.arm_i[1] - lk.arm_j[1],
-                         lk.rij[2] + lk.arm_i[2] - lk.arm_j[2]};
-    for (int r = 0; r < 3; r++) w[r] += g[r][0] * d[0] + g[r][1] * d[1] + g[r][2] * d[2];
+    for (int r = 0; r < 3; r++) w[r] += g[r][0] * lk.rij[0] + g[r][1] * lk.rij[1] + g[r][2] * lk.rij[2];
   }
 }
 
-// K w on i of link lk (see PairFiberContact::Link)
-static inline void link_force(const PairFiberContact::Link &lk, double **p, int i, const double (*g)[3],
-                              double df[3])
+/* K w on i of link lk (see PairFiberContact::Link), with ratio r the share of
+   kt across the slip of a sliding link: its friction mu F_N T / |T| (T = ft -
+   dt kt w_t, the stick force at w) turns by dt kt w / |T| across T, so r = mu
+   F_N / |T| at the linearization point (Newton on the direction; 1 for a
+   sticking link, whose force is T itself) */
+static inline void link_force(const PairFiberContact::Link &lk, double r, double **p, int i,
+                              const double (*g)[3], double df[3])
 {
   double w[3];
   link_velocity(lk, p, i, g, w);
-  const double wn = dot(lk.n, w), wt = lk.mu > 0.0 ? dot(lk.t, w) : 0.0;
+  const double wn = dot(lk.n, w), wt = lk.mu > 0.0 ? dot(lk.t, w) : 0.0, kp = lk.mu > 0.0 ? r * lk.kt : lk.kt;
   for (int c = 0; c < 3; c++)
-    df[c] = lk.kn * wn * (lk.n[c] + lk.mu * lk.t[c]) + lk.kt * (w[c] - wn * lk.n[c] - wt * lk.t[c]);
+    df[c] = lk.kn * wn * (lk.n[c] + lk.mu * lk.t[c]) + kp * (w[c] - wn * lk.n[c] - wt * lk.t[c]);
 }
 
-// force on i of the linear law of lk at w = 0, less the pair's force fn n + ft
-static inline void link_base(const PairFiberContact::Link &lk, double bs[3])
+/* force on i of the linear law of lk at w = 0, less the pair's force fn n + ft.
+   A sliding link's law is centred on its linearization point w*, where T is
+   along t: the part of ft across t is dt kt w* there, and r of it offsets the
+   law so that its force at w* is mu F_N t exactly. */
+static inline void link_base(const PairFiberContact::Link &lk, double r, double bs[3])
 {
+  const double ftn = dot(lk.ft, lk.n), ftt = dot(lk.ft, lk.t);
   for (int c = 0; c < 3; c++)
-    bs[c] = (lk.fnl - lk.fn) * lk.n[c] + (lk.mu > 0.0 ? lk.mu * lk.fnl * lk.t[c] - lk.ft[c] : 0.0);
+    bs[c] = (lk.fnl - lk.fn) * lk.n[c] +
+            (lk.mu > 0.0 ? lk.mu * lk.fnl * lk.t[c] - lk.ft[c] + r * (lk.ft[c] - ftn * lk.n[c] - ftt * lk.t[c]) : 0.0);
 }
 
 // implicit contacts need pair fiber/contact's linearization every force evaluation
@@ -833,7 +849,7 @@ void FixFiberStokes::solve_contacts_implicit()
       const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
       for (int m = lo; m < hi; m++) {
         double bs[3], tq[3];
-        link_base(cpair->links[m], bs);
+        link_base(cpair->links[m], slip_ratio[m], bs);
         cross(cpair->links[m].arm_i, bs, tq);
         for (int k = 0; k < 3; k++) load[i][k] += bs[k], load[i][3 + k] += tq[k];
       }
@@ -876,9 +892,11 @@ void FixFiberStokes::solve_contacts_implicit()
   // converged when the end-of-step balance, with every link's law at x, misses by tol of that scale
   const double target = cg_tol * cg_tol * (d[0] + d[1]);
   start_links = cpair->links;
+  slip_ratio.assign(start_links.size(), 1.0);
   // the pass after which the step is the linearly implicit one (Newton gave up)
-  int linear_pass = -1;
+  int linear_pass = -1, passes = 0;
   for (int pass = 0;; pass++) {
+    passes = pass;
     // r = b - A x = V0 - x + M dF(x): after a relinearization at x, the nonlinear residual
     comm_vec(x, false);
     increment();
@@ -888,17 +906,18 @@ void FixFiberStokes::solve_contacts_implicit()
     dots({{r, r}}, d);
     double rr = d[0];
     if (linear_pass >= 0 ? pass > linear_pass : pass > 0 && rr <= target) break;
-    if (pass == MAXPASS) {
+    if (pass == cg_maxpass) {
       // Newton on the contact laws did not settle (it can cycle in a loaded network):
       // the step falls back to the linearly implicit one, every contact law linearized
       // at the start of the step as the pair left it, solved to the tolerance
       if (comm->me == 0)
         error->warning(FLERR, "fix fiber/stokes: implicit contacts: Newton iterations did not converge in "
                        "{} passes at step {} (residual {:.3g} of the velocity scale); the step is linearly "
-                       "implicit (contact laws linearized at its start)", MAXPASS, update->ntimestep,
+                       "implicit (contact laws linearized at its start)", cg_maxpass, update->ntimestep,
                        cg_tol * std::sqrt(rr / target));
       cg_fallbacks++;
       cpair->links = start_links;
+      slip_ratio.assign(start_links.size(), 1.0);
       for (int i = 0; i < nlocal; i++)
         for (int k = 0; k < 6; k++) x[i][k] = v0[i][k];
       linear_pass = pass + 1;
@@ -944,6 +963,27 @@ void FixFiberStokes::solve_contacts_implicit()
     if (linear_pass < 0) relinearize(x, pass >= JAMPASS, NEWTON_TOL * fscale);
   }
 
+  // the Coulomb state of the links at the solution (x known on ghosts)
+  double st[NSTAT] = {static_cast<double>(cg_iterations), static_cast<double>(passes), 0.0, 0.0, 0.0,
+                      linear_pass >= 0 ? 1.0 : 0.0};
+  for (int i = 0; i < nlocal; i++) {
+    const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
+    for (int m = lo; m < hi; m++) {
+      const auto &lk = cpair->links[m];
+      if (!(lk.mu_s > 0.0)) continue;
+      double w[3], T[3];
+      link_velocity(lk, x, i, flow.G, w);
+      const double wn = dot(lk.n, w), F = lk.fn * std::exp(-lk.decay * dt * wn);
+      for (int c = 0; c < 3; c++) T[c] = lk.ft[c] - dt * lk.kt * (w[c] - wn * lk.n[c]);
+      const double tm = norm(T), slack = NEWTON_TOL * fscale;
+      if (lk.mu > 0.0) st[2] += 1.0;
+      else if (tm > lk.mu_s * F + slack) st[3] += 1.0;
+      else if (start_links[m].mu > 0.0 && tm > lk.mu_k * F + slack) st[4] += 1.0;
+    }
+  }
+  MPI_Allreduce(st + 2, cg_stats + 2, 3, MPI_DOUBLE, MPI_SUM, world);
+  cg_stats[0] = st[0], cg_stats[1] = st[1], cg_stats[5] = st[5];
+
   // the load increment at the solution, on every image
   increment();
   comm_vec(load, false);
@@ -955,8 +995,8 @@ void FixFiberStokes::solve_contacts_implicit()
         const auto &lk = cpair->links[m];
         double dfi[3];
         double bs[3];
-        link_force(lk, x, i, flow.G, dfi);
-        link_base(lk, bs);
+        link_force(lk, slip_ratio[m], x, i, flow.G, dfi);
+        link_base(lk, slip_ratio[m], bs);
         for (int k = 0; k < 3; k++) dfi[k] = -dt * dfi[k] + bs[k];
         for (int k = 0; k < 3; k++) {
           cpair->virial[k] += 0.5 * lk.rij[k] * dfi[k];
@@ -990,7 +1030,11 @@ void FixFiberStokes::solve_contacts_implicit()
    sliding at most once in a step, so that a link at the threshold cannot
    flip back and forth: it ends sticking (the pair settles the state with the
    step's velocities at the next step).  A sliding link's friction turns to
-   oppose the end-of-step slip (Newton on its direction).  With jam, a sliding
+   oppose the end-of-step slip, mu_k F T / |T|, and its law is linearized
+   about x with the direction's own tangent (slip_ratio, link_force): Newton
+   on the direction, which settles in a few passes where the full kt across
+   the slip (the stick law's tangent) made it creep by a factor mu F / |T| a
+   pass and jam.  With jam, a sliding
    link whose normal force or direction still moves sticks: friction that
    presses the contact shut faster than the repulsion opens it has no
    end-of-step force (the Painleve paradox of large mu), and a slip that
@@ -1038,6 +1082,7 @@ void FixFiberStokes::relinearize(double **x, bool jam, double ftol)
       if (lk.mu == 0.0 && tm > lk.mu_s * F && !lk.switched && !jam) {
         lk.mu = lk.mu_k;
         for (int c = 0; c < 3; c++) lk.t[c] = T[c] / tm;
+        slip_ratio[m] = lk.mu * F / tm;
         lk.switched = 1;
       } else if (lk.mu > 0.0 && tm <= lk.mu_k * F) {
         lk.mu = 0.0;
@@ -1048,12 +1093,12 @@ void FixFiberStokes::relinearize(double **x, bool jam, double ftol)
         // has stopped within the step, and the contact sticks
         double turn = 0.0;
         for (int c = 0; c < 3; c++) turn = std::max(turn, std::fabs(T[c] / tm - lk.t[c]));
-        if (turn * lk.mu * F > ftol) {
-          if (jam) {
-            lk.mu = 0.0;
-            lk.switched = 1;
-          } else
-            for (int c = 0; c < 3; c++) lk.t[c] = T[c] / tm;
+        if (turn * lk.mu * F > ftol && jam) {
+          lk.mu = 0.0;
+          lk.switched = 1;
+        } else {
+          for (int c = 0; c < 3; c++) lk.t[c] = T[c] / tm;
+          slip_ratio[m] = lk.mu * F / tm;
         }
       }
     }
@@ -1070,7 +1115,7 @@ void FixFiberStokes::contact_stiffness(double **p, double **out, bool with_flow)
     for (int m = lo; m < hi; m++) {
       const auto &lk = cpair->links[m];
       double df[3], tq[3];
-      link_force(lk, p, i, g, df);
+      link_force(lk, slip_ratio[m], p, i, g, df);
       cross(lk.arm_i, df, tq);
       for (int c = 0; c < 3; c++) F[c] += df[c], T[c] += tq[c];
     }
@@ -1117,6 +1162,8 @@ void FixFiberStokes::comm_vec(double **a, bool reverse)
 }
 
 double FixFiberStokes::compute_scalar() { return cg_iterations; }
+
+double FixFiberStokes::compute_vector(int i) { return cg_stats[i]; }
 
 void FixFiberStokes::particle_stress_sum(double s[6]) const
 {

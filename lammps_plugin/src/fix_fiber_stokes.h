@@ -36,6 +36,7 @@ class FixFiberStokes : public Fix {
   void unpack_reverse_comm(int, int *, double *) override;
   double memory_usage() override;
   double compute_scalar() override;
+  double compute_vector(int) override;
 
   // particle stress sum (xx yy zz xy xz yz) of the fibers: hydrodynamic
   // stresslets plus the moments of segment forces about fiber centres
@@ -104,9 +105,15 @@ class FixFiberStokes : public Fix {
   // implicit contacts: the contact forces at the end of the step, linearized
   // (pair fiber/contact's links), solved for with the fibers' velocities by
   // BiCGStab preconditioned by each fiber's own solve
-  int contact_implicit, cg_maxiter, cg_iterations;
+  int contact_implicit, cg_maxiter, cg_maxpass, cg_iterations;
+  // f_ID[1..NSTAT] of the last step (all ranks): Krylov iterations, passes, sliding
+  // links, sticking links beyond mu_s F_N, links held sticking beyond mu_k F_N after
+  // sliding at the start of the step, linearly implicit (1) or not (0)
+  static constexpr int NSTAT = 6;
+  double cg_stats[NSTAT] = {};
   bigint cg_fallbacks = 0;                             // linearly implicit steps (Newton gave up)
   std::vector<PairFiberContact::Link> start_links;      // the links as the pair made them this step
+  std::vector<double> slip_ratio;                       // per link: r of link_force (kt's share across a slip)
   double cg_tol;
   class PairFiberContact *cpair;
   double **kry[9];              // per atom, 6 each: the Krylov vectors, V0
