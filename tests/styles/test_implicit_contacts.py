@@ -1,7 +1,10 @@
 """fix fiber/stokes 'contacts implicit': the contact forces of the end of the
 step, solved for across fibers.  A pressed contact converges to the explicit
 solution as dt falls and settles exactly where the repulsion balances the load
-at 20x the explicit limit; a pressed stack does the same; Coulomb friction holds
+at 20x the explicit limit; a pressed stack does the same; a frictional contact in
+shear flow, sticking and sliding in a turning direction, converges at first order;
+the fallback after the Newton passes is the linearly implicit step, with a
+warning; Coulomb friction holds
 without creep below mu_s N and slides at the free-draining velocity above it, at
 10x the explicit step; 1 and 2 ranks agree through box flips; a restart in the
 middle of the run is exact."""
@@ -87,6 +90,95 @@ def test_pressed_contacts_converge_to_the_explicit_solution(tmp_path, n):
     # first order: halving dt halves the error (the reference's own is 8x smaller)
     assert err[0] > err[1] > err[2]
     assert 1.5 < err[0] / err[1] < 2.6 and 1.5 < err[1] / err[2] < 2.6
+
+
+def sheared_frictional_pair(tmp_path: Path, dt: float, on: bool, T: float) -> np.ndarray:
+    """The top segment's positions at T/4, T/2, 3T/4 and T: two one-segment fibers
+    crossing at right angles, the bottom one (along y) frozen, the top one (along x)
+    touching it a unit off the bottom's centre (so the contact points have arms),
+    pressed by 1 in -z, in shear flow u_x = gammadot (y - ylo), and pulled in the
+    plane by a force turning at two frequencies that crosses mu N back and forth:
+    the contact sticks, slides in a turning direction and sticks again."""
+    load, lim = 1.0, friction_limit()
+    zt = segment_drag(ETA, L_B, B)["zt_perp"]
+    top = one_segment((0.0, 1.0, 2 * B + np.log(F0 / load) / ALPHA), (1, 0, 0), L_B, B)
+    box = Box((-20.0, -1.5, -20.0), (20.0, 38.5, 20.0), (0.0, 0.0, 0.0))
+    data = write_data(tmp_path / "sheared_pair.data", [one_segment((0, 0, 0), (0, 1, 0), L_A, B), top], box)
+    dyn = Dynamics(eta=ETA, dt=dt, ghost_cutoff=2 * L_A + 1.0, frozen_ids=(1,), shear_rate=0.01)
+    w, a = 2 * np.pi / (T / 2), 1.5 * MU_FR * load
+    cmds = implicit(Deck(str(data), JT, dyn).setup_commands(forces=pair_commands(MU_FR, MU_FR, 10.0 * zt) + [
+        "group top id 2", f"variable Ty equal {a!r}*sin({w!r}*step*{dt!r})",
+        f"variable Tx equal {0.3 * a!r}*cos({1.3 * w!r}*step*{dt!r})", f"fix press top addforce v_Tx v_Ty {-load}"]),
+        on)
+    import pyfiberlmp
+    lmp = pyfiberlmp.lammps_instance("-screen", "none", "-log", "none")
+    for c in cmds:
+        lmp.command(c)
+    n, out = round(T / dt), []
+    for k in range(4):
+        # fix deform sets the flow in a run's setup: the first run needs it
+        lmp.command(f"run {n // 4} pre {'yes' if k == 0 else 'no'} post no")
+        out.append(state(lmp)[0][1])
+    lmp.close()
+    return np.array(out)
+
+
+# mu_s = mu_k: no jump of the slip velocity when slip starts, whose timing to within a
+# step makes the error of both paths irregular in dt (static and kinetic friction are
+# tested at 10x the explicit step below)
+MU_FR = 0.4
+
+
+def friction_limit() -> float:
+    """Largest stable explicit step of the pressed segment under the normal law and
+    the tangential spring kt = 10 zeta_perp: dt kt / zeta_perp < 2."""
+    zt = segment_drag(ETA, L_B, B)["zt_perp"]
+    return min(explicit_limit(1.0), 2.0 * zt / (10.0 * zt))
+
+
+def test_frictional_sheared_contact_converges_at_first_order(tmp_path):
+    lim = friction_limit()
+    T = 400 * lim
+    # reference: explicit first order at lim/16 and lim/32, extrapolated (Richardson);
+    # its change from the extrapolation of lim/8 and lim/16 bounds what it adds to the errors
+    x8, x16, x32 = (sheared_frictional_pair(tmp_path, lim / k, False, T) for k in (8, 16, 32))
+    ref = 2 * x32 - x16
+    err = [np.abs(sheared_frictional_pair(tmp_path, f * lim, True, T) - ref).max() for f in (0.625, 0.3125, 0.15625)]
+    assert np.abs(ref - (2 * x16 - x8)).max() < 0.05 * err[-1]
+    # observed orders of each halving of dt: first order, told apart from the order 1/2
+    # that held contacts stuck within the step and from second order (bounds: midpoints)
+    order = np.log2(np.array(err[:-1]) / np.array(err[1:]))
+    assert np.all((order > 0.75) & (order < 1.5)), order
+
+
+def test_fallback_is_the_linearly_implicit_step_and_warns(tmp_path):
+    # 'passes 1': one Newton pass cannot settle the exponential law, so every step falls
+    # back to the law linearized at its start, F - dt a F w: zeta w = F - dt a F w - load
+    load = 1.0
+    zt = segment_drag(ETA, L_B, B)["zt_perp"]
+    dt, h0, nsteps = 5 * explicit_limit(load), 0.06, 8
+    cmds = [c.replace("contacts implicit tol 1e-12", "contacts implicit tol 1e-12 passes 1") for c in
+            stack(tmp_path, 2, load, dt, True, pair_commands(), gap0=h0)]
+    import pyfiberlmp
+    log = tmp_path / "fallback.log"
+    lmp = pyfiberlmp.lammps_instance("-screen", "none", "-log", str(log))
+    for c in cmds:
+        lmp.command(c)
+    lmp.command("run 0 post no")
+    gaps = []
+    for _ in range(nsteps):
+        lmp.command("run 1 pre no post no")
+        gaps.append(state(lmp)[0][1, 2] - 2 * B)
+        assert lmp.extract_fix("dyn", 0, 1, 5) == 1.0    # f_dyn[6]: the step fell back
+    lmp.close()
+    h, expect = h0, []
+    for _ in range(nsteps):
+        F = F0 * np.exp(-ALPHA * h)
+        h += dt * (F - load) / (zt + dt * ALPHA * F)
+        expect.append(h)
+    assert np.allclose(gaps, expect, rtol=1e-9, atol=0)
+    # one warning a step, and one for the first step, which the setup of 'run 0' solves
+    assert log.read_text().count("Newton iterations did not converge in 1 passes") == nsteps + 1
 
 
 @pytest.mark.parametrize("n", [2, 3])
