@@ -14,10 +14,13 @@ r_p = 75, helical, mu_s = 20) and runs every case as an ``lmp`` subprocess
   extrapolated time of the strain-1500 run, Krylov iterations per step, the timing
   sections and Nghost, and a ``perf record`` profile where perf is installed;
 - work-precision: from a state after a stretch of explicit steps (``write_restart``),
-  the implicit path at dt = 2e-3, 1e-3, 5e-4 and the explicit one at half its step,
-  against the explicit 2e-4 over the same strain window: RMS difference of the segment
-  positions relative to the segment length, and the cost of each; the same on the
-  frictionless variant of the scene, which separates the friction's part;
+  the implicit path at dt = 2e-3, 1e-3, 5e-4, 2e-4 and the explicit one at half and at its
+  step, against the explicit one at a quarter of its step over the same strain window: RMS
+  difference of the segment positions relative to the segment length, the cost of each, and
+  fix fiber/stokes' statistics per step (Krylov iterations, Newton passes, links stuck beyond
+  mu_s F_N, fallbacks); the same on the frictionless variant of the scene, which separates
+  the friction's part (``python benchmarks/bench_dense.py OUT --work-precision`` runs this
+  section alone);
 - pair cost per neighbor pair of ``fiber/contact`` against ``lj/cut`` at the same
   cutoff on the same configuration;
 - the scale-out model of ghosts and communication per rank (:func:`scale_model`,
@@ -83,12 +86,18 @@ def _edit(cmds: list[str], dt: float, fix_extra: str = "", comm: str | None = No
     return out
 
 
-def _thermo(implicit: bool, every: int) -> list[str]:
+# fix fiber/stokes' per-step statistics of implicit contacts (f_dyn[1..6]) in the thermo output
+STATS = ("krylov", "passes", "sliding", "stuck_beyond_mu_s", "held_beyond_mu_k", "fallback")
+
+
+def _thermo(implicit: bool, every: int, running: bool = False) -> list[str]:
     """Thermo every `every` steps: step, elapsed wall time of the run and, with implicit
-    contacts, the Krylov iterations per step averaged over the interval."""
-    cmds = [f"fix its all ave/time 1 {every} {every} f_dyn"] if implicit else []
-    return cmds + [f"thermo_style custom step cpu{' f_its' if implicit else ''}", "thermo_modify flush yes",
-                   f"thermo {every}"]
+    contacts, fix fiber/stokes' STATS per step averaged over the interval (with `running`,
+    over the run so far)."""
+    cols = " ".join(f"f_dyn[{k + 1}]" for k in range(len(STATS)))
+    cmds = [f"fix its all ave/time 1 {every} {every} {cols}{' ave running' if running else ''}"] if implicit else []
+    shown = " ".join(f"f_its[{k + 1}]" for k in range(len(STATS))) if implicit else ""
+    return cmds + [f"thermo_style custom step cpu {shown}".strip(), "thermo_modify flush yes", f"thermo {every}"]
 
 
 def _parse_log(text: str) -> dict:
@@ -186,6 +195,7 @@ def _throughput(folder: Path, base: list[str], name: str, dt: float, fix_extra: 
         steps = int(m.group(1))
     strain = steps * dt
     its = [r[2] for r in rows[1:] if len(r) > 2]
+    passes = [r[3] for r in rows[1:] if len(r) > 3]
     stopped = log["error"] or ("wall budget" if log["timeout"] else "")
     per_strain = wall / strain if strain > 0 else float("nan")
     cpu_per_strain = cpu / strain if strain > 0 else float("nan")
@@ -197,7 +207,8 @@ def _throughput(folder: Path, base: list[str], name: str, dt: float, fix_extra: 
             "steps_per_s_cpu": steps / cpu if cpu > 0 else float("nan"),
             "s_per_strain_wall": per_strain, "s_per_strain_cpu": cpu_per_strain,
             "full_run_h_wall": per_strain * FULL_STRAIN / 3600, "full_run_h_cpu": cpu_per_strain * FULL_STRAIN / 3600,
-            "krylov_per_step": float(np.mean(its)) if its else None, "sections": log["sections"],
+            "krylov_per_step": float(np.mean(its)) if its else None,
+            "passes_per_step": float(np.mean(passes)) if passes else None, "sections": log["sections"],
             "profile": log["profile"],
             "nghost": log.get("nghost_ave"), "nghost_max": log.get("nghost_max"), "nghost_min": log.get("nghost_min"),
             "nghost_initial": log.get("nghost_initial")}
@@ -236,8 +247,12 @@ def _work_precision(folder: Path, base: list[str], dt0: float, prep_steps: int, 
     if prep["error"]:
         return {"error": f"preparation run stopped: {prep['error']}"}
     again = [f"read_restart {restart}"] + [c for c in base if not c.startswith(IN_RESTART)]
-    # explicit first order at its own step separates the first-order error from that of implicit contacts
-    cases = [("explicit", dt0, ""), ("explicit", dt0 / 2, ""), ("explicit order 1", dt0, " order 1"),
+    # the reference is the explicit path at a quarter of its step (the row at half its step is the
+    # reference's own error); the explicit path at its own step sits at its stability edge and is
+    # no reference. Explicit first order at its step separates the first-order error from that of
+    # implicit contacts
+    cases = [("explicit", dt0 / 4, ""), ("explicit", dt0 / 2, ""), ("explicit", dt0, ""),
+             ("explicit order 1", dt0, " order 1"),
              ("implicit tol 1e-4", 10 * dt0, " contacts implicit tol 1e-4 order 1"),
              ("implicit tol 1e-6", 10 * dt0, " contacts implicit tol 1e-6 order 1"),
              ("implicit tol 1e-6", 5 * dt0, " contacts implicit tol 1e-6 order 1"),
@@ -247,13 +262,14 @@ def _work_precision(folder: Path, base: list[str], dt0: float, prep_steps: int, 
     for k, (label, dt, extra) in enumerate(cases):
         n = int(round(window / dt))
         dump = folder / f"{tag}{k}.dump"
-        cmds = _edit(again, dt, extra) + _thermo("implicit" in extra, max(n // 10, 1)) + [
+        cmds = _edit(again, dt, extra) + _thermo("implicit" in extra, max(n // 10, 1), running=True) + [
             f"run {n}", f"write_dump all custom {dump} id x y z modify sort id format float %.17g"]
         log, _ = _lmp(folder, f"{tag}{k}", cmds, 1, 3600)
-        its = [r[2] for r in log["thermo"][1:] if len(r) > 2]
+        last = log["thermo"][-1] if log["thermo"] else []
         row = {"path": label, "dt": dt, "steps": n, "error": log["error"], "wall_s": log.get("loop_s"),
                "cpu_s": log.get("loop_s", float("nan")) * log.get("cpu_use", float("nan")),
-               "krylov_per_step": float(np.mean(its)) if its else None}
+               # over the window (running averages)
+               **{f"{k}_per_step": (last[2 + j] if len(last) > 2 + j else None) for j, k in enumerate(STATS)}}
         if not log["error"]:
             row["rms_over_segment"] = 0.0 if k == 0 else _rms_difference(dump, folder / f"{tag}0.dump", seg_length)
         out.append(row)
@@ -391,6 +407,36 @@ def _ghosts(r: dict) -> str:
     return "-" if r.get("nghost_initial") is None else f"{r['nghost_initial']:.0f} (start)"
 
 
+def _wp_markdown(res: dict) -> list[str]:
+    """The work-precision tables, frictional and frictionless."""
+    lines: list[str] = []
+    for key, title in (("work_precision", f"`{SCENE.name}`"),
+                       ("work_precision_frictionless", f"`{FRICTIONLESS.name}` (mu_s = mu_k = 0, otherwise the same)")):
+        wp = res[key]
+        if "error" in wp:
+            lines += [f"Work-precision, {title}: {wp['error']}", ""]
+            continue
+        lines += [f"Work-precision, {title}: from the state after {wp['prep_steps']} explicit steps (strain "
+                  f"{wp['start_strain']:.2g}, `write_restart`), each path over strain {wp['window']:.3g}; error = RMS "
+                  "minimum-image difference of the segment positions from the explicit run at a quarter of the "
+                  "scene's step, over the segment length (the explicit row at half the step is the reference's own "
+                  "error, explicit order 1 the first-order error at the explicit step). Per step, averaged over the "
+                  "window: Krylov iterations, Newton passes, links left sticking beyond mu_s F_N, and the share of "
+                  "steps that fell back to the linearly implicit step.", "",
+                  "| path | dt | steps | RMS diff / segment | Krylov its/step | passes/step | stuck beyond mu_s "
+                  "| fallback | CPU ms/step |", "|---|---|---|---|---|---|---|---|---|"]
+
+        def stat(c: dict, key: str, fmt: str) -> str:
+            return "-" if c.get(key) is None else format(c[key], fmt)
+        for c in wp["cases"]:
+            err = c["error"] or f"{c.get('rms_over_segment', float('nan')):.2e}"
+            lines.append(f"| {c['path']} | {c['dt']:.1e} | {c['steps']} | {err} | {stat(c, 'krylov_per_step', '.1f')} | "
+                         f"{stat(c, 'passes_per_step', '.1f')} | {stat(c, 'stuck_beyond_mu_s_per_step', '.2f')} | "
+                         f"{stat(c, 'fallback_per_step', '.2f')} | {1e3 * c['cpu_s'] / c['steps']:.2f} |")
+        lines.append("")
+    return lines
+
+
 def _markdown(res: dict, budget: float) -> str:
     runs = res["runs"]
     lines = ["`floc_helix.toml` (800 segments, nL^3 = 20, mu_s = 20) as built by the driver; every run an "
@@ -438,24 +484,7 @@ def _markdown(res: dict, budget: float) -> str:
                   f"min, missed {best['full_run_h_cpu'] * 2:.1f}x by CPU); 2 ranks {60 * two['full_run_h_cpu']:.0f} min "
                   f"(CPU per rank) / {60 * two['full_run_h_wall']:.0f} min wall."
                   + (f" It stopped at strain {best['strain']:.3g}: {best['stopped']}" if best["blew_up"] else ""), ""]
-    for key, title in (("work_precision", f"`{SCENE.name}`"),
-                       ("work_precision_frictionless", f"`{FRICTIONLESS.name}` (mu_s = mu_k = 0, otherwise the same)")):
-        wp = res[key]
-        if "error" in wp:
-            lines += [f"Work-precision, {title}: {wp['error']}", ""]
-            continue
-        lines += [f"Work-precision, {title}: from the state after {wp['prep_steps']} explicit steps (strain "
-                  f"{wp['start_strain']:.2g}, `write_restart`), each path over strain {wp['window']:.3g}; error = RMS "
-                  "minimum-image difference of the segment positions from the explicit 2e-4 run, over the segment "
-                  "length (the explicit 1e-4 row is the reference's own error, explicit order 1 the first-order error "
-                  "at the explicit step).", "",
-                  "| path | dt | steps | RMS diff / segment | Krylov its/step | wall s | CPU s |", "|---|---|---|---|---|---|---|"]
-        for c in wp["cases"]:
-            err = c["error"] or f"{c.get('rms_over_segment', float('nan')):.2e}"
-            its = "-" if c["krylov_per_step"] is None else f"{c['krylov_per_step']:.1f}"
-            lines.append(f"| {c['path']} | {c['dt']:.1e} | {c['steps']} | {err} | {its} | "
-                         f"{c['wall_s'] or float('nan'):.2f} | {c['cpu_s']:.2f} |")
-        lines.append("")
+    lines += _wp_markdown(res)
     pc = res["pair_cost"]
     if "error" in pc:
         lines += [f"Pair cost: {pc['error']}", ""]
@@ -494,7 +523,7 @@ def _markdown(res: dict, budget: float) -> str:
     return "\n".join(lines) + "\n"
 
 
-def run(outdir: Path, quick: bool = False) -> dict:
+def run(outdir: Path, quick: bool = False, work_precision_only: bool = False) -> dict:
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     budget = 20.0 if quick else 300.0
@@ -516,6 +545,8 @@ def run(outdir: Path, quick: bool = False) -> dict:
         base_nf, scene_nf = _scene_commands(folder, FRICTIONLESS)
         save("work_precision_frictionless", _work_precision(folder, base_nf, scene_nf.run.dt, prep_steps, window,
                                                             seg_length, "wpnf"))
+        if work_precision_only:
+            return {"name": "dense", "results": res, "markdown": "\n".join(_wp_markdown(res)), "figures": []}
         save("pair_cost", _pair_cost(folder, base, dt0, scene.pair_cutoff, pair_steps))
         old_shell = f"comm_modify vel yes cutoff {ghost_cutoff(scene.longest, scene.skin)!r}"
         runs = {}
@@ -537,5 +568,8 @@ def run(outdir: Path, quick: bool = False) -> dict:
 
 
 if __name__ == "__main__":
-    out = run(Path(sys.argv[1] if len(sys.argv) > 1 else "bench_out"), quick="--quick" in sys.argv)
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    # --work-precision: that section alone (frictional and frictionless, a few minutes)
+    out = run(Path(args[0] if args else "bench_out"), quick="--quick" in sys.argv,
+              work_precision_only="--work-precision" in sys.argv)
     print(out["markdown"])
