@@ -160,6 +160,7 @@ def test_fallback_is_the_linearly_implicit_step_and_warns(tmp_path):
     cmds = [c.replace("contacts implicit tol 1e-12", "contacts implicit tol 1e-12 passes 1") for c in
             stack(tmp_path, 2, load, dt, True, pair_commands(), gap0=h0)]
     import pyfiberlmp
+    from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
     log = tmp_path / "fallback.log"
     lmp = pyfiberlmp.lammps_instance("-screen", "none", "-log", str(log))
     for c in cmds:
@@ -169,7 +170,7 @@ def test_fallback_is_the_linearly_implicit_step_and_warns(tmp_path):
     for _ in range(nsteps):
         lmp.command("run 1 pre no post no")
         gaps.append(state(lmp)[0][1, 2] - 2 * B)
-        assert lmp.extract_fix("dyn", 0, 1, 5) == 1.0    # f_dyn[6]: the step fell back
+        assert lmp.extract_fix("dyn", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 5) == 1.0    # f_dyn[6]: fell back
     lmp.close()
     h, expect = h0, []
     for _ in range(nsteps):
