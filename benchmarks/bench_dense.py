@@ -445,15 +445,16 @@ def _markdown(res: dict, budget: float) -> str:
              "`% CPU use`, per rank) are more reliable than the wall times, and a wall rate on a loaded machine "
              "understates what the code does on free cores.", "",
              "| run | ranks | dt | steps | strain | stopped | ms/step wall | ms/step CPU | s/strain CPU "
-             "| strain 1500 (h, wall / CPU) | Krylov its/step | Nghost |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| strain 1500 (h, wall / CPU) | Krylov its/step | passes/step | Nghost |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for k, r in runs.items():
         its = "-" if r["krylov_per_step"] is None else f"{r['krylov_per_step']:.1f}"
+        passes = "-" if r.get("passes_per_step") is None else f"{r['passes_per_step']:.1f}"
         ghosts = _ghosts(r)
         lines.append(f"| {k} | {r['ranks']} | {r['dt']:.1e} | {r['steps']} | {r['strain']:.3g} | "
                      f"{r['stopped'] or 'no'} | {r['ms_per_step_wall']:.2f} | {r['ms_per_step_cpu']:.2f} | "
                      f"{r['s_per_strain_cpu']:.3g} | {r['full_run_h_wall']:.2f} / {r['full_run_h_cpu']:.2f} | "
-                     f"{its} | {ghosts} |")
+                     f"{its} | {passes} | {ghosts} |")
     lines += ["", "LAMMPS timing sections (s of the whole run; share of the loop; a run stopped by an ERROR prints "
               "none, its profile below stands in):", "",
               "| run | " + " | ".join(SECTIONS) + " |", "|---|" + "---|" * len(SECTIONS)]
