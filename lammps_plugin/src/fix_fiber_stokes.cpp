@@ -36,12 +36,15 @@ static constexpr int MAXPASS = 20;
 // residual: on floc_helix at 10x its explicit step, 0.3 takes the fewest Krylov
 // iterations a step (19, against 27 at 0.1 and 49 at 0.01)
 static constexpr double NEWTON_REDUCTION = 0.3;
-// after this many passes no link starts sliding, and a sliding link whose normal force
-// or direction has not settled sticks (a last resort before the fallback: a jammed
-// link holds for the whole step, an error of the order of its slip). With the
-// Newton tangent of the sliding direction no link of floc_helix jams at 10x its
-// explicit step; a jam at 3 passes held 6-8 links a step stuck beyond mu_s F_N
-// there and cut the order of convergence in dt to about 0.5
+// from this pass on, in a pass whose nonlinear residual rose over the pass before, no
+// link starts sliding and a sliding link whose normal force or direction has not settled
+// sticks (a last resort before the fallback: a jammed link holds for the whole step, an
+// error of the order of its slip). A jam at pass 3 whatever the residual held 6-8 links
+// a step stuck beyond mu_s F_N on floc_helix at 10x and cut the order of convergence in
+// dt to about 0.5; at pass 10 whatever the residual, it broke passes that were about to
+// converge (directions still turning by more than 1e-6 of the largest contact force
+// where the residual was already within the tolerance): 4 fallbacks in 300 steps at
+// strain 10, 1 with the residual condition
 static constexpr int JAMPASS = 10;
 // a link has settled when its forces move by less than this fraction of the
 // largest contact force
@@ -895,6 +898,7 @@ void FixFiberStokes::solve_contacts_implicit()
   slip_ratio.assign(start_links.size(), 1.0);
   // the pass after which the step is the linearly implicit one (Newton gave up)
   int linear_pass = -1, passes = 0;
+  double rr_last = 0.0;    // the nonlinear residual of the pass before
   for (int pass = 0;; pass++) {
     passes = pass;
     // r = b - A x = V0 - x + M dF(x): after a relinearization at x, the nonlinear residual
@@ -905,6 +909,9 @@ void FixFiberStokes::solve_contacts_implicit()
       for (int k = 0; k < 6; k++) r[i][k] += v0[i][k] - x[i][k];
     dots({{r, r}}, d);
     double rr = d[0];
+    // links jam only once Newton has stalled (the residual rose over the last pass)
+    const bool jam = pass >= JAMPASS && rr > rr_last;
+    rr_last = rr;
     if (linear_pass >= 0 ? pass > linear_pass : pass > 0 && rr <= target) break;
     if (pass == cg_maxpass) {
       // Newton on the contact laws did not settle (it can cycle in a loaded network):
@@ -960,7 +967,7 @@ void FixFiberStokes::solve_contacts_implicit()
                    update->ntimestep);
     }
     comm_vec(x, false);
-    if (linear_pass < 0) relinearize(x, pass >= JAMPASS, NEWTON_TOL * fscale);
+    if (linear_pass < 0) relinearize(x, jam, NEWTON_TOL * fscale);
   }
 
   // the Coulomb state of the links at the solution (x known on ghosts)
