@@ -149,6 +149,7 @@ void PairFiberContact::init_style()
       friction = friction || law(i, j).tangential.active();
     }
   hl_max = global[0];
+  b_max = global[1];
   cut_auto = 2.0 * global[0] + 2.0 * global[1] + hcutmax;
   if (cut_user > 0.0 && cut_user < cut_auto)
     error->all(FLERR, "pair_style fiber/contact: cutoff {} is too short for the segments: contacts "
@@ -157,9 +158,10 @@ void PairFiberContact::init_style()
 
   check_box();
 
-  // the joint rule reads the chain neighbours of ghost segments near a joint
-  // (joint_neighbor): the ghost shell reaches 2 max(hl) beyond the neighbor cutoff
-  const double need = (cut_user > 0.0 ? cut_user : cut_auto) + neighbor->skin + 2.0 * hl_max;
+  // the joint rule reads the chain neighbours at the joints (joint_neighbor): an
+  // owned segment's are within 2 max(hl) < cutoff; a ghost's matter only if they come
+  // within h_cut + b of the owned partner, so within cutoff + max(b) of the subdomain
+  const double need = (cut_user > 0.0 ? cut_user : cut_auto) + neighbor->skin + b_max;
   if (comm->cutghostuser < need) {
     comm->cutghostuser = need;
     if (comm->me == 0)
@@ -500,16 +502,18 @@ int PairFiberContact::joint_neighbor(int u, int side) const
   const int m = atom->map(t);
   if (m < 0 || atom->molecule[m] != atom->molecule[u]) return -1;
   const int w = domain->closest_image(u, m);
-  // the image at the joint must be on this rank (a ghost's neighbour may lie beyond the ghost cutoff)
   double **x = atom->x;
   const double *hl = atom->dvector[hl_index];
   const double d[3] = {x[w][0] - x[u][0], x[w][1] - x[u][1], x[w][2] - x[u][2]};
-  if (dot(d, d) > 4.0 * (hl[u] + hl[w]) * (hl[u] + hl[w]))
-    error->one(FLERR, "pair_style fiber/contact: segment {} touches a fiber near its joint with segment {}, "
-               "whose image at the joint is not on this rank at step {}: use 'comm_modify cutoff {:.6g}' "
-               "(pair cutoff + neighbor skin + 2 max(hl)) or larger", atom->tag[u], t, update->ntimestep,
-               (cut_user > 0.0 ? cut_user : cut_auto) + neighbor->skin + 2.0 * hl_max);
-  return w;
+  if (dot(d, d) <= 4.0 * (hl[u] + hl[w]) * (hl[u] + hl[w])) return w;
+  // the image at the joint is not on this rank: beyond the ghost shell, a ghost's
+  // neighbour touches no owned segment (see init_style), and neither shares nor hands
+  // over a contact; an owned segment's neighbour is always within the shell
+  if (u >= atom->nlocal) return -1;
+  error->one(FLERR, "pair_style fiber/contact: segment {} touches a fiber near its joint with segment {}, "
+             "whose image at the joint is not on this rank at step {}: use 'comm_modify cutoff {:.6g}' "
+             "(pair cutoff + neighbor skin + max(radius)) or larger", atom->tag[u], t, update->ntimestep,
+             (cut_user > 0.0 ? cut_user : cut_auto) + neighbor->skin + b_max);
 }
 
 double PairFiberContact::pair_gap(int w, int v, double &sw) const

@@ -95,6 +95,7 @@ class PairFiberContact : public Pair {
   double cut_user;          // 0: cutoff from the segment sizes
   double cut_auto;
   double hl_max;            // largest segment half-length (at init)
+  double b_max;             // largest segment radius (at init)
   int hl_index;
   class FixFiberContactHistory *history;
 
