@@ -62,7 +62,6 @@ class PairFiberContact : public Pair {
   std::vector<int> ncontact;
   // pairs of one fiber excluded by its rest shape (fiber_selfcontact.h)
   bool self_excluded(int i, int j) const;
-  bigint self_excluded_count() const { return static_cast<bigint>(self_pairs.size()); }
 
   /* Linearization of the contact forces for fix fiber/stokes' implicit
      contacts, filled while link_flag is set: the contacts of local atom i are
