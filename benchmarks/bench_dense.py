@@ -282,8 +282,9 @@ def _pair_cost(folder: Path, base: list[str], dt: float, cut: float, nsteps: int
     """Pair cost per neighbor pair of fiber/contact (with friction) and lj/cut at the same
     cutoff on the scene's initial configuration: the Pair section of `nsteps` explicit
     steps over the pairs within the cutoff (compute coord/atom, each pair once), the
-    least of `repeats` runs."""
-    out = {}
+    least of `repeats` runs of each, the two styles alternating so that both see the same
+    load.  CPU time is the section's wall time times its own % CPU (``timer full``)."""
+    decks = {}
     for name in ("fiber/contact", "lj/cut"):
         cmds = []
         for c in _edit(base, dt):
@@ -292,22 +293,23 @@ def _pair_cost(folder: Path, base: list[str], dt: float, cut: float, nsteps: int
             if name == "lj/cut" and c.startswith("pair_coeff"):
                 c = "pair_coeff * * 1e-12 0.001"    # negligible forces: the dynamics stay the scene's
             cmds.append(c)
-        cmds += ["thermo 100", f"run {nsteps}", f"compute np all coord/atom cutoff {cut!r}",
-                 "compute nps all reduce sum c_np", "thermo_style custom step c_nps",
-                 "thermo_modify norm no", "run 0 post no"]
-        best = None
-        for rep in range(repeats):    # the least of a few: load spikes only ever add time
-            log, _ = _lmp(folder, f"pair_{name.replace('/', '_')}_{rep}", cmds, 1, 3600)
+        decks[name] = cmds + ["timer full", "thermo 100", f"run {nsteps}", f"compute np all coord/atom cutoff {cut!r}",
+                              "compute nps all reduce sum c_np", "thermo_style custom step c_nps",
+                              "thermo_modify norm no", "run 0 post no"]
+    out: dict = {}
+    for rep in range(repeats):    # the least of a few: load spikes only ever add time
+        for name, cmds in decks.items():
+            tag = f"pair_{name.replace('/', '_')}_{rep}"
+            log, _ = _lmp(folder, tag, cmds, 1, 3600)
             if log["error"] or "Pair" not in log["sections"]:
                 return {"error": f"{name}: {log['error'] or 'no timing in the log'}"}
             pairs = log["thermo"][-1][1] / 2
             pair_s = log["sections"]["Pair"] / nsteps
-            # the sections are wall times: scaled by the run's CPU share for the load-independent figure
+            share = re.search(r"^Pair\s+\|(?:[^|]*\|){4}\s*([0-9.]+)\s*\|", (folder / f"{tag}.log").read_text(), re.M)
             row = {"pair_s_per_step": pair_s, "neighbor_pairs": pairs, "ns_per_pair": pair_s / pairs * 1e9,
-                   "ns_per_pair_cpu": pair_s * log.get("cpu_use", float("nan")) / pairs * 1e9}
-            if best is None or row["ns_per_pair_cpu"] < best["ns_per_pair_cpu"]:
-                best = row
-        out[name] = best
+                   "ns_per_pair_cpu": pair_s * float(share.group(1)) / 100 / pairs * 1e9}
+            if name not in out or row["ns_per_pair_cpu"] < out[name]["ns_per_pair_cpu"]:
+                out[name] = row
     out["ratio"] = out["fiber/contact"]["ns_per_pair"] / out["lj/cut"]["ns_per_pair"]
     out["ratio_cpu"] = out["fiber/contact"]["ns_per_pair_cpu"] / out["lj/cut"]["ns_per_pair_cpu"]
     return out

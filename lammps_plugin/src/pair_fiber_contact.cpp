@@ -35,8 +35,8 @@ static constexpr int NLAW = 6;    // F0 a h_cut mu_s mu_k kt
 PairFiberContact::PairFiberContact(LAMMPS *lmp) :
     Pair(lmp), record_flag(0), link_flag(0), nrow(0), cut_user(0.0), cut_auto(0.0), hl_max(0.0), hl_index(-1), history(nullptr)
 {
-  // contact forces act at the contact points and only on owned atoms (full
-  // list): the virial is tallied per pair, not from f.r
+  // contact forces act at the contact points and only on owned atoms (half
+  // list, newton off): the virial is tallied per pair, not from f.r
   no_virial_fdotr_compute = 1;
   restartinfo = 1;
   single_enable = 0;
@@ -171,9 +171,11 @@ void PairFiberContact::init_style()
 
   build_self_exclusions();
 
-  // full list: each owner evaluates its side of a pair, so the history of
-  // a pair lives with both atoms and never has to be sent back to an owner
-  neighbor->add_request(this, NeighConst::REQ_FULL);
+  // half list with newton off (as granular styles with fix neigh/history and
+  // newton off): a pair of two owned atoms is evaluated once, a pair with a
+  // ghost by both owners, so the history of a pair lives with both atoms and
+  // never has to be sent back to an owner
+  neighbor->add_request(this, NeighConst::REQ_NEWTON_OFF);
 
   // frictionless contacts keep no history at all
   history = nullptr;
@@ -222,7 +224,8 @@ bool PairFiberContact::images_in_reach(double *width_out) const
 }
 
 // calls visit(i, j, surface gap) for every neighbor pair of this rank that a
-// contact law could see (special weight not 0), the partner's images included
+// contact law could see (special weight not 0), the partner's images included:
+// a pair of owned atoms once, a pair with a ghost once on each owner's rank
 template <class Visit> void PairFiberContact::for_each_neighbor_gap(Visit visit) const
 {
   double **x = atom->x, **quat = atom->quat;
@@ -246,27 +249,22 @@ template <class Visit> void PairFiberContact::for_each_neighbor_gap(Visit visit)
 
 tagint PairFiberContact::contact_with_two_images(tagint &other) const
 {
-  // the partners in contact of each atom i (list order): a repeated tag, or
-  // i's own, is a second image
-  std::vector<tagint> partners;
-  int current = -1;
-  tagint found = 0;
-  auto check = [&]() {
-    std::sort(partners.begin(), partners.end());
-    for (size_t k = 0; k < partners.size() && !found; k++)
-      if (partners[k] == atom->tag[current] || (k > 0 && partners[k] == partners[k - 1]))
-        found = atom->tag[current], other = partners[k];
-    partners.clear();
-  };
+  // (owned atom, partner) of each contact, from both sides of a pair of owned
+  // atoms (the half list holds it once): a repeated partner of one atom, or
+  // its own ID, is a second image
+  std::vector<std::pair<tagint, tagint>> touching;
   for_each_neighbor_gap([&](int i, int j, double h) {
-    if (i != current) {
-      if (current >= 0) check();
-      current = i;
-    }
-    if (law(atom->type[i], atom->type[j]).normal.active(h)) partners.push_back(atom->tag[j]);
+    if (!law(atom->type[i], atom->type[j]).normal.active(h)) return;
+    touching.emplace_back(atom->tag[i], atom->tag[j]);
+    if (j < atom->nlocal) touching.emplace_back(atom->tag[j], atom->tag[i]);
   });
-  if (current >= 0) check();
-  return found;
+  std::sort(touching.begin(), touching.end());
+  for (size_t k = 0; k < touching.size(); k++)
+    if (touching[k].first == touching[k].second || (k > 0 && touching[k] == touching[k - 1])) {
+      other = touching[k].second;
+      return touching[k].first;
+    }
+  return 0;
 }
 
 double PairFiberContact::max_friction_kt() const
@@ -308,21 +306,23 @@ void PairFiberContact::compute(int eflag, int vflag)
   const double *radius = atom->radius, *hl = atom->dvector[hl_index];
   const tagint *tag = atom->tag;
   const int *type = atom->type;
+  const int nlocal = atom->nlocal;
   const double *special_lj = force->special_lj;
   const double dt = update->dt;
   // forces of the setup step re-evaluate the stored state: no slip is added
   const bool advance = !update->setupflag;
 
   records.clear();
-  ncontact.assign(atom->nlocal, 0);
+  ncontact.assign(nlocal, 0);
   links.clear();
-  if (link_flag) link_first.assign(atom->nlocal, 0);
+  pending.clear();
   // the history is read from the last step's store (a contact crossing a
   // joint reads its neighbour's, on a ghost when on another rank) and written
   // to next, swapped in at the end
   if (history) {
     if (comm->nprocs > 1) history->forward_ghosts();
-    if (next.size() < static_cast<size_t>(atom->nlocal)) next.resize(atom->nlocal);
+    if (next.size() < static_cast<size_t>(nlocal)) next.resize(nlocal);
+    for (int i = 0; i < nlocal; i++) next[i].clear();
   }
 
   const int inum = list->inum;
@@ -332,8 +332,6 @@ void PairFiberContact::compute(int eflag, int vflag)
     const int i = ilist[ii];
     double pi[3];
     quat_axis(quat[i], pi);
-    if (history) next[i].clear();
-    if (link_flag) link_first[i] = static_cast<int>(links.size());
     const int *jlist = firstneigh[i];
     for (int jj = 0; jj < numneigh[i]; jj++) {
       int j = jlist[jj];
@@ -348,8 +346,8 @@ void PairFiberContact::compute(int eflag, int vflag)
       if (tag[j] == tag[i]) continue;    // a periodic image of the segment itself
       if (self_excluded(i, j)) continue;    // the fiber's own shape at rest, not contact
 
-      // both owners of a pair evaluate it in the same orientation (lower
-      // atom ID first), so they agree on the geometry and the history
+      // the pair is evaluated in one orientation (lower atom ID first), so that
+      // both owners of a pair with a ghost agree on the geometry and the history
       const bool first = tag[i] < tag[j];
       const int a = first ? i : j, b = first ? j : i;
       double pj[3], pa[3], pb[3];
@@ -386,6 +384,9 @@ void PairFiberContact::compute(int eflag, int vflag)
       double fa[3] = {fn * n[0], fn * n[1], fn * n[2]};    // force on a
       const double arm_a[3] = {cp.s * pa[0], cp.s * pa[1], cp.s * pa[2]};
       const double arm_b[3] = {cp.t * pb[0], cp.t * pb[1], cp.t * pb[2]};
+      // half list, newton off: a pair of two owned atoms is met once and acts on
+      // both; a pair with a ghost is met by each owner, for its own atom
+      const bool both = j < nlocal;
       double ft_mag = 0.0, stick = 0.0, ft[3] = {0.0, 0.0, 0.0};
       if (lw.tangential.active()) {
         Entry e{tag[j], {0.0, 0.0, 0.0, 1.0}};
@@ -403,52 +404,76 @@ void PairFiberContact::compute(int eflag, int vflag)
         ft_mag = norm(ft);
         stick = e.value[3];
         next[i].push_back(e);
+        if (both) {
+          e.partner = tag[i];
+          next[j].push_back(e);
+        }
       }
 
-      const double sign = first ? 1.0 : -1.0;
-      const double fi[3] = {sign * fa[0], sign * fa[1], sign * fa[2]};
-      double ti[3];
-      cross(first ? arm_a : arm_b, fi, ti);
-      for (int k = 0; k < 3; k++) {
-        f[i][k] += fi[k];
-        torque[i][k] += ti[k];
-      }
-      ncontact[i]++;
-      if (link_flag) {
-        const bool slide = lw.tangential.active() && stick == 0.0 && ft_mag > 0.0;
-        Link lk{j, 0, {0, 0, 0}, {0, 0, 0}, {sign * n[0], sign * n[1], sign * n[2]}, {0, 0, 0}, {rij[0], rij[1], rij[2]}, {0, 0, 0},
+      // the force and torque on one atom of the pair (o, partner p; sign +1 for a)
+      const double sign_i = first ? 1.0 : -1.0;
+      const bool slide = lw.tangential.active() && stick == 0.0 && ft_mag > 0.0;
+      auto act = [&](int o, int p, double sign, const double *arm_o, const double *arm_p, double *fo) {
+        for (int k = 0; k < 3; k++) fo[k] = sign * fa[k];
+        double to[3];
+        cross(arm_o, fo, to);
+        for (int k = 0; k < 3; k++) {
+          f[o][k] += fo[k];
+          torque[o][k] += to[k];
+        }
+        ncontact[o]++;
+        if (!link_flag) return;
+        Link lk{p, 0, {0, 0, 0}, {0, 0, 0}, {sign * n[0], sign * n[1], sign * n[2]}, {0, 0, 0},
+                {x[o][0] - x[p][0], x[o][1] - x[p][1], x[o][2] - x[p][2]}, {0, 0, 0},
                 fn, fn, lw.normal.a, lw.normal.a * fn, lw.tangential.active() ? weight * lw.tangential.kt : 0.0,
                 slide ? lw.tangential.mu_k : 0.0, lw.tangential.mu_s, lw.tangential.mu_k};
         for (int k = 0; k < 3; k++) {
-          lk.arm_i[k] = first ? arm_a[k] : arm_b[k];
-          lk.arm_j[k] = first ? arm_b[k] : arm_a[k];
+          lk.arm_i[k] = arm_o[k];
+          lk.arm_j[k] = arm_p[k];
           lk.ft[k] = sign * ft[k];
           if (slide) lk.t[k] = sign * ft[k] / ft_mag;
         }
-        links.push_back(lk);
-      }
-      if (record_flag && first) records.push_back({tag[a], tag[b], h, fn, ft_mag, stick});
+        pending.push_back({o, lk});
+      };
+      double fi[3], fj[3];
+      act(i, j, sign_i, first ? arm_a : arm_b, first ? arm_b : arm_a, fi);
+      if (both) act(j, i, -sign_i, first ? arm_b : arm_a, first ? arm_a : arm_b, fj);
+      if (record_flag && (first || both)) records.push_back({tag[a], tag[b], h, fn, ft_mag, stick});
 
-      // each pair is met twice (once per owner): half of it each time
+      // a pair with a ghost is met twice (once per owner): half of it each time
       if (evflag) {
         const double e = 0.5 * weight * lw.normal.energy(h);
-        if (eflag_global) eng_vdwl += e;
-        if (eflag_atom) eatom[i] += e;
+        if (eflag_global) eng_vdwl += both ? 2.0 * e : e;
+        if (eflag_atom) {
+          eatom[i] += e;
+          if (both) eatom[j] += e;
+        }
         if (vflag_either) {
           const double w[6] = {0.5 * rij[0] * fi[0], 0.5 * rij[1] * fi[1], 0.5 * rij[2] * fi[2],
                                0.25 * (rij[0] * fi[1] + rij[1] * fi[0]),
                                0.25 * (rij[0] * fi[2] + rij[2] * fi[0]),
                                0.25 * (rij[1] * fi[2] + rij[2] * fi[1])};
           for (int k = 0; k < 6; k++) {
-            if (vflag_global) virial[k] += w[k];
-            if (vflag_atom) vatom[i][k] += w[k];
+            if (vflag_global) virial[k] += both ? 2.0 * w[k] : w[k];
+            if (vflag_atom) {
+              vatom[i][k] += w[k];
+              if (both) vatom[j][k] += w[k];
+            }
           }
         }
       }
     }
   }
+  // the links of each owned atom contiguous, in the order they were met
+  if (link_flag) {
+    link_first.assign(nlocal, 0);
+    for (int i = 1; i < nlocal; i++) link_first[i] = link_first[i - 1] + ncontact[i - 1];
+    links.resize(pending.size());
+    cursor.assign(link_first.begin(), link_first.end());
+    for (const auto &pl : pending) links[cursor[pl.first]++] = pl.second;
+  }
   if (history) {
-    for (int ii = 0; ii < inum; ii++) history->store[ilist[ii]].swap(next[ilist[ii]]);
+    for (int i = 0; i < nlocal; i++) history->store[i].swap(next[i]);
     history->update_maxexchange();
   }
 }
