@@ -80,6 +80,39 @@ def test_forces_and_torques_are_minus_energy_gradient(tmp_path, seed):
     assert np.allclose(t.sum(0) + np.cross(x, f).sum(0), 0.0, atol=1e-12 * scale)
 
 
+@pytest.mark.parametrize("z0", [0.0, 9.9], ids=["inside", "across_the_periodic_boundary"])
+def test_energy_and_virial_of_a_pair_counted_once(tmp_path, z0):
+    # two crossed segments at gap 0.05: inside the box both are owned and the half
+    # list meets the pair once; across the z boundary each owner meets it with the
+    # other's image.  Either way the energy is F0/a exp(-a h), shared equally by the
+    # two atoms, and the pair virial W = r_ij f_i (r_ij = x_i - x_j, minimum image),
+    # shared equally in compute stress/atom (which holds -W)
+    b, h, side = 0.2, 0.05, 20.0
+    z1 = z0 + 2 * b + h
+    fibers = [one_segment((0.0, 0.0, z0), (1, 0, 0), 1.0, b),
+              one_segment((0.0, 0.0, z1 - side if z1 > side / 2 else z1), (0, 1, 0), 1.0, b)]
+    lmp = make_lammps(tmp_path, fibers, JT, Dynamics(eta=1.0, dt=1e-3, ghost_cutoff=3.0),
+                      Box.cube(side), extra=pair_commands())
+    for c in ("compute p all pressure NULL pair", "compute e all pe/atom pair", "compute s all stress/atom NULL pair",
+              "thermo_style custom step pe c_p[1] c_p[2] c_p[3] c_p[4] c_p[5] c_p[6]", "run 0 post no"):
+        lmp.command(c)
+    f = local_by_id(lmp, "f")
+    fn = F0 * np.exp(-ALPHA * h)
+    assert np.allclose(f, [[0, 0, -fn], [0, 0, fn]], rtol=0, atol=1e-12 * fn)
+    energy = F0 / ALPHA * np.exp(-ALPHA * h)
+    assert lmp.extract_compute("thermo_pe", 0, 0) == pytest.approx(energy, rel=1e-12)
+    order = np.argsort(np.asarray(lmp.numpy.extract_atom("id"))[:2])
+    assert np.allclose(np.asarray(lmp.numpy.extract_compute("e", 1, 1))[:2][order], energy / 2, rtol=1e-12)
+    rij = np.array([0.0, 0.0, -(2 * b + h)])
+    w = np.outer(rij, f[0])
+    expected = np.array([w[0, 0], w[1, 1], w[2, 2], 0.5 * (w[0, 1] + w[1, 0]), 0.5 * (w[0, 2] + w[2, 0]),
+                         0.5 * (w[1, 2] + w[2, 1])])
+    pressure = np.array(lmp.numpy.extract_compute("p", 0, 1))
+    assert np.allclose(pressure * side**3, expected, rtol=1e-12, atol=1e-12 * fn)
+    stress = np.asarray(lmp.numpy.extract_compute("s", 1, 2))[:2]
+    assert np.allclose(stress, -expected / 2, rtol=1e-12, atol=1e-12 * fn)
+
+
 def test_adjacent_segments_excluded_and_distant_ones_of_a_fiber_interact(tmp_path):
     # a U of 5 segments with a short base (half-length c): the legs face each other
     # across the gap 2c - 2b.  Segments 2 and 4 sit at that gap in the straight rest
