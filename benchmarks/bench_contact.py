@@ -5,11 +5,17 @@ times force evaluations (no integration, fixed positions) of
 - pair lj/cut with the same cutoff, hence the same neighbor count (reference kernel),
 - fiber/contact frictionless (normal law only, no history),
 - fiber/contact with friction (tangential spring, history lookup and rewrite).
-Reported: time per step, per neighbor pair and per contact.  fiber/contact uses a full
-neighbor list (each pair evaluated by both owners), lj/cut a half list.
+Reported: time per step, per neighbor pair and per contact.  Both styles use a half
+neighbor list (fiber/contact's with newton off: a pair with a ghost is evaluated by
+both owners).
+
+Then the same comparison on the atoms of ``inputs/floc_helix.toml`` (800 helical
+segments, friction): the Pair section's CPU time of explicit steps of the scene with
+fiber/contact and with lj/cut at the same cutoff, alternating (bench_dense._pair_cost).
 """
 from __future__ import annotations
 
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -21,6 +27,9 @@ import pyfiberlmp
 from pyfiberlmp.datafile import Box, write_data
 from pyfiberlmp.deck import Contacts
 from pyfiberlmp.fibers import straight
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))    # the floc_helix deck and its pair cost
+from bench_dense import _pair_cost, _scene_commands  # noqa: E402
 
 L, B = 1.0, 0.1
 F0, ALPHA, HCUT = 10.0, 20.0, 0.3
@@ -94,19 +103,36 @@ def run(outdir: Path, quick: bool = False) -> dict:
     fig.savefig(png, dpi=120)
     plt.close(fig)
 
+    with tempfile.TemporaryDirectory() as tmp:
+        base, scene = _scene_commands(Path(tmp))
+        floc = _pair_cost(Path(tmp), base, scene.run.dt, scene.pair_cutoff, 300 if quick else 1000, 2 if quick else 3)
+    results["floc_helix"] = floc
+
     lines = ["## Contact pair style cost", "",
              f"{n} random straight segments (l = {L}, b = {B}), volume fraction 0.05, one rank, "
              f"{steps} force evaluations at fixed positions; lj/cut at the same cutoff (same neighbor pairs).", "",
              "| style | s/step | neighbor pairs | ns/pair | vs lj/cut | contacts |", "|---|---|---|---|---|---|"]
     for k, r in results.items():
+        if k == "floc_helix":
+            continue
         lines.append(f"| {k} | {r['seconds_per_step']:.3g} | {r['pairs']:.0f} | {r['seconds_per_pair'] * 1e9:.1f} | "
                      f"{r['relative_to_lj_cut']:.2f} | {r.get('contacts', float('nan')):.0f} |")
+    if "error" in floc:
+        lines += ["", f"floc_helix: {floc['error']}"]
+    else:
+        fc, lj = floc["fiber/contact"], floc["lj/cut"]
+        lines += ["", f"On the atoms of `floc_helix` ({scene.n_segments} segments, friction mu_s = 20, "
+                  f"{fc['neighbor_pairs']:.0f} pairs within the cutoff {scene.pair_cutoff:.4g}): the Pair section of "
+                  "explicit steps of the scene, CPU time (wall x the section's % CPU, `timer full`), least of the "
+                  "runs, the two styles alternating:", "",
+                  "| style | ns/pair CPU | ns/pair wall | vs lj/cut (CPU) |", "|---|---|---|---|",
+                  f"| fiber/contact | {fc['ns_per_pair_cpu']:.1f} | {fc['ns_per_pair']:.1f} | {floc['ratio_cpu']:.2f} |",
+                  f"| lj/cut | {lj['ns_per_pair_cpu']:.1f} | {lj['ns_per_pair']:.1f} | 1 |"]
     return {"name": "contact", "results": results, "markdown": "\n".join(lines) + "\n", "figures": [str(png)]}
 
 
 if __name__ == "__main__":
     import json
-    import sys
     out = run(Path(sys.argv[1] if len(sys.argv) > 1 else "bench_out"), quick="--quick" in sys.argv)
     print(out["markdown"])
     print(json.dumps(out["results"], indent=1))

@@ -16,6 +16,7 @@ import pytest
 from pyfiberlmp._runtime import fibercore
 
 D = ctypes.c_double
+EPS = np.finfo(float).eps
 
 
 def segment_drag(model: int, eta: float, semiaxis: float, l: float, b: float, L: float, t: float) -> np.ndarray:
@@ -59,10 +60,12 @@ def test_rigid_chain_has_the_whole_fibers_drag_for_every_n_seg(r_p):
         if L / (2 * n) <= b and n > 1:
             break
         zp, zq, zr, B = rigid_chain(1, eta, n, L, b)
+        # the segments' shares add up to the whole fiber's drag exactly: the totals,
+        # sums of n positive terms, agree to round-off, n eps (a factor 10 of margin)
         for got, want in zip((zp, zq, zr), target):
-            assert got == pytest.approx(want, rel=1e-2) and got == pytest.approx(want, rel=1e-10)
-        assert jeffery_period(B) == pytest.approx(T_target, rel=1e-2)
-        assert jeffery_period(B) == pytest.approx(T_target, rel=1e-8)
+            assert got == pytest.approx(want, rel=10 * n * EPS)
+        # T depends on 1 - B (r_e^2 = (1 + B)/(1 - B)): B's round-off n eps grows by 1/(1 - B)
+        assert jeffery_period(B) == pytest.approx(T_target, rel=10 * n * EPS / (1 - B))
 
 
 def test_slender_limit_is_batchelors_slender_body_drag():
