@@ -188,6 +188,9 @@ def segments_of(lmp) -> dict:
     return {k: local_by_id(lmp, k) for k in ("x", "quat", "d_hl", "radius", "molecule")}
 
 
+# a press halves its step at most this often, and doubles it back after this many blocks
+MAX_HALVINGS, CALM_BLOCKS = 6, 10
+
 PRESS_THERMO = "thermo_style custom step f_piston[1] f_piston[2] f_piston[3] f_screen[3]"
 
 
@@ -200,6 +203,7 @@ class Former:
         self.scene, self.files, self.deck = scene, files, deck
         self.trial = 0
         self.log: list[dict] = []     # every press: load, phi, rested, time, restart
+        self.halvings: list[dict] = []    # every block pressed again at a smaller step
 
     def walls(self, z_piston: float, load: float) -> list[str]:
         c, fr = self.scene.contacts, self.scene.formation
@@ -225,37 +229,70 @@ class Former:
               "lower fast_load or fast_until")
         return rest
 
+    def _open(self, restart: str | None, z_piston: float, load: float, dt: float):
+        """A LAMMPS instance pressing from ``restart`` (None: the placement) at step ``dt``."""
+        again = sum(h["trial"] == self.trial for h in self.halvings)
+        lmp = lammps_instance("-log", f"{self.files.name}.formation-{self.trial}{f'.{again}' if again else ''}.log",
+                              "-screen", "none", "-nocite")
+        # the log follows the piston: height, speed, push, and the screen's force
+        lmp.commands_list(self.deck.setup_commands(restart, forces=self.walls(z_piston, load))
+                          + [CONTACT_ROWS, PRESS_THERMO, "thermo_modify norm no", f"timestep {dt!r}"])
+        return lmp
+
     def _press(self, load: float, state: Rest | None, down_to: float | None) -> Rest:
-        """A press until the piston rests or, with ``down_to``, reaches that height."""
+        """A press until the piston rests or, with ``down_to``, reaches that height.
+
+        The step: a block of ``check_steps`` that fix fiber/stokes stops because a joint
+        opened (a segment turned too far in one step) is pressed again from the state
+        before it (a restart file of every block) at half the step, down to
+        ``dt / 2**MAX_HALVINGS``; ``CALM_BLOCKS`` blocks without a stop double it again,
+        up to ``dt``.  The piston's drag is the same at every step (its free fall
+        ``load / drag`` too), so the step changes the time resolution, not the press."""
         sc, fr = self.scene, self.scene.formation
         self.trial += 1
         z0 = sc.height if state is None else state.z_piston
         t = 0.0 if state is None else state.time
         free_fall = load / piston_drag(sc, load)
-        lmp = lammps_instance("-log", f"{self.files.name}.formation-{self.trial}.log", "-screen", "none", "-nocite")
         samples, rested, reached = [], False, False
         lo_s, lo_p = (math.inf, math.inf) if state is None else (state.min_gap_screen, state.min_gap_piston)
+        backup = [f"{self.files.name}.formation-{self.trial}.block-{k}.restart" for k in range(2)]
+        dt, calm, last, z_last = fr.dt, 0, None if state is None else state.restart, z0
+        end = t + press_steps(sc) * fr.dt
+        lmp = self._open(last, z0, load, dt)
+        first = True
         try:
-            # the log follows the piston: height, speed, push, and the screen's force
-            lmp.commands_list(self.deck.setup_commands(None if state is None else state.restart,
-                                                       forces=self.walls(z0, load))
-                              + [CONTACT_ROWS, PRESS_THERMO, "thermo_modify norm no"])
-            first = True
-            for _ in range(press_steps(sc) // fr.check_steps):
-                lmp.command(f"run {fr.check_steps} {'' if first else 'pre no '}post no")
+            while t < end - 0.5 * dt:
+                try:
+                    lmp.command(f"run {fr.check_steps} {'' if first else 'pre no '}post no")
+                except Exception as e:    # noqa: BLE001 - LAMMPS raises a bare Exception
+                    if "opened by" not in str(e) or dt <= fr.dt / 2**MAX_HALVINGS:
+                        raise
+                    lmp.close()
+                    dt, calm, first = 0.5 * dt, 0, True
+                    self.halvings.append(dict(trial=self.trial, time=t, dt=dt, error=str(e).split("\n")[0]))
+                    lmp = self._open(last, z_last, load, dt)
+                    continue
                 first = False
-                t += fr.check_steps * fr.dt
+                t += fr.check_steps * dt
                 zp, vp = vector(lmp, "piston", 0), vector(lmp, "piston", 1)
                 seg = segments_of(lmp)
                 lo_s = min(lo_s, float(plane_gaps(seg["x"], seg["quat"], seg["d_hl"], seg["radius"], 0.0, True).min()))
                 lo_p = min(lo_p, float(plane_gaps(seg["x"], seg["quat"], seg["d_hl"], seg["radius"], zp, False).min()))
-                samples.append((t, zp, vp, vector(lmp, "screen", 2), vector(lmp, "piston", 2)))
+                samples.append((t, zp, vp, vector(lmp, "screen", 2), vector(lmp, "piston", 2), dt))
                 if abs(vp) < fr.rest * free_fall:
                     rested = True
                     break
                 reached = down_to is not None and zp <= down_to
                 if reached:
                     break
+                last, z_last = backup[len(samples) % 2], zp
+                # write_restart sorts the atoms anew: the next run sets the fixes up again
+                lmp.command(f"write_restart {last}")
+                first = True
+                calm += 1
+                if calm >= CALM_BLOCKS and dt < fr.dt:
+                    dt, calm = 2 * dt, 0
+                    lmp.command(f"timestep {dt!r}")
             # a press that did not rest has no phi of its own: the search needs rest states
             check(rested or reached, "formation.max_time",
                   f"the piston did not rest within {fr.max_time} under load {load} "

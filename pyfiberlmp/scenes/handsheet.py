@@ -392,6 +392,7 @@ def run(scene: HandsheetScene, request: Request) -> dict:
         t2 = time.perf_counter()
         res = report(scene, files, search, rest, pull, dict(formation=t1 - t0, elongation=t2 - t1))
         res["presses"] = former.log
+        res["halvings"] = former.halvings
     return write_json(Path(request.out) / "summary.json", res)
 
 

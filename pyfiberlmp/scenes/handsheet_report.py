@@ -56,7 +56,7 @@ def report(scene: HandsheetScene, files: RunFiles, search: LoadSearch, rest: Res
     t_eta = pull.tension / b                        # T / (eta0 u_p L) with u_p = b, eta0 = L = 1
     t_ey = pull.tension / f.youngs_b2
     np.savetxt(files.path("-formation.csv"), rest.samples, delimiter=",", comments="", fmt="%.17g",
-               header="time,z_piston,v_piston,screen_force,piston_force")
+               header="time,z_piston,v_piston,screen_force,piston_force,dt")
     np.savetxt(files.path("-tension.csv"), np.column_stack([pull.strain, pull.tension, t_eta, t_ey, pull.contacts]),
                delimiter=",", comments="", fmt="%.17g", header="strain,T,T_over_eta0_up_L,T_over_EY_b2,contacts")
     # the curve starts with the pull: the sample before it is the grips' first drive, not a pulled state
