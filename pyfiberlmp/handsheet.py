@@ -62,9 +62,9 @@ LMP_GLOBAL, LMP_SCALAR, LMP_VECTOR = 0, 0, 1
 
 # ---- placement -------------------------------------------------------------------
 
-def build(scene: HandsheetScene, files: RunFiles) -> Deck:
+def build(scene: HandsheetScene, files: RunFiles, comm=None) -> Deck:
     """Fibers placed at random without overlap between the walls, written as the data
-    file; the deck of both stages (``boundary p p f``)."""
+    file (by rank 0 of ``comm``); the deck of both stages (``boundary p p f``)."""
     sc, f = scene.sheet, scene.fibers
     rng = np.random.default_rng(sc.seed)
     half, r = 0.5 * sc.zeta, scene.reach
@@ -72,7 +72,10 @@ def build(scene: HandsheetScene, files: RunFiles) -> Deck:
     where = Box((-half, -half, r), (half, half, scene.height - r))
     sus = place([f.template()] * scene.n_fibers, where, rng, min_gap=scene.contacts.h_cut)
     placed, jtypes = joint_table(sus.fibers, [f.stiffness] * scene.n_fibers, f.poisson)
-    write_data(files.data, placed, Box((-half, -half, 0.0), (half, half, scene.height)), n_bond_types=len(jtypes))
+    if comm is None or comm.Get_rank() == 0:
+        write_data(files.data, placed, Box((-half, -half, 0.0), (half, half, scene.height)), n_bond_types=len(jtypes))
+    if comm is not None:
+        comm.Barrier()
     skin = scene.skin
     # order 1: the only flows are uniform (plug flow, grips), where the midpoint re-solve of
     # order 2 gains nothing over the first-order contacts, and costs a second solve a step
@@ -179,17 +182,78 @@ def vector(lmp, fix: str, i: int) -> float:
     return lmp.extract_fix(fix, LMP_GLOBAL, LMP_VECTOR, i)
 
 
-def contact_count(lmp) -> int:
+def contact_count(lmp, comm=None) -> int:
+    """The contacts of all ranks (each pair is listed by one rank)."""
     rows = lmp.numpy.extract_compute("contacts", 2, 2)
-    return 0 if rows is None else int(np.asarray(rows).reshape(-1, 6).shape[0])
+    here = 0 if rows is None else int(np.asarray(rows).reshape(-1, 6).shape[0])
+    return here if comm is None else comm.allreduce(here)
 
 
-def segments_of(lmp) -> dict:
-    return {k: local_by_id(lmp, k) for k in ("x", "quat", "d_hl", "radius", "molecule")}
+SEGMENT_FIELDS = ("x", "quat", "d_hl", "radius", "molecule")
 
 
-# a press halves its step at most this often, and doubles it back after this many blocks
+def segments_of(lmp, comm=None) -> dict:
+    """Every segment's fields, ordered by atom ID (on every rank of ``comm``)."""
+    if comm is None:
+        return {k: local_by_id(lmp, k) for k in SEGMENT_FIELDS}
+    n = lmp.extract_global("nlocal")
+    ids = np.concatenate(comm.allgather(np.asarray(lmp.numpy.extract_atom("id"))[:n].copy()))
+    order = np.argsort(ids)
+    return {k: np.concatenate(comm.allgather(np.asarray(lmp.numpy.extract_atom(k))[:n].copy()))[order]
+            for k in SEGMENT_FIELDS}
+
+
+# a stage halves its step at most this often, and doubles it back after this many spans
 MAX_HALVINGS, CALM_BLOCKS = 6, 10
+
+
+class Spans:
+    """Runs a stage in spans of time at the step ``dt``, halving it where fix fiber/stokes
+    stops because a joint opened in one step (a segment turned too far): the span is
+    run again from the state :meth:`keep` stored last (a restart file), at half the
+    step, down to ``dt / 2**MAX_HALVINGS``; ``CALM_BLOCKS`` spans without a stop double
+    it again, up to ``dt``.  The stage's physics holds no step (the piston's drag, the
+    grips' speed), so a smaller step only resolves the same motion more finely.
+    ``reopen(restart, dt)`` gives a LAMMPS instance continuing from ``restart`` (first
+    ``start``, the state ``lmp`` began from).  On
+    several ranks the stop is one rank's (fix fiber/stokes stops on the rank that solves
+    the fiber), so there it ends the run.  ``halvings`` logs every span run again."""
+
+    def __init__(self, lmp, dt: float, reopen, stem: str, comm, halvings: list, start: str | None = None):
+        self.lmp, self.dt0, self.dt, self.reopen, self.stem, self.comm = lmp, dt, dt, reopen, stem, comm
+        self.halvings, self.last, self.kept, self.calm, self.fresh = halvings, start, 0, 0, True
+
+    def run(self, steps: int) -> float:
+        """Runs ``steps`` steps of ``dt`` (more of a halved step); the time run."""
+        while True:
+            n = int(round(steps * self.dt0 / self.dt))
+            try:
+                self.lmp.command(f"run {n} {'' if self.fresh else 'pre no '}post no")
+            except Exception as e:    # noqa: BLE001 - LAMMPS raises a bare Exception
+                if "opened by" not in str(e) or self.comm is not None or self.dt <= self.dt0 / 2**MAX_HALVINGS:
+                    raise
+                self.lmp.close()
+                self.dt, self.calm, self.fresh = 0.5 * self.dt, 0, True
+                self.halvings.append(dict(stage=self.stem, dt=self.dt, error=str(e).split("\n")[0]))
+                self.lmp = self.reopen(self.last, self.dt)
+                continue
+            self.fresh = False
+            return n * self.dt
+
+    def keep(self) -> None:
+        """Stores the state the next span starts from (and may double the step)."""
+        self.last = f"{self.stem}.span-{self.kept % 2}.restart"
+        self.kept += 1
+        # write_restart sorts the atoms anew: the next run sets the fixes up again
+        self.lmp.command(f"write_restart {self.last}")
+        self.fresh = True
+        self.calm += 1
+        if self.calm >= CALM_BLOCKS and self.dt < self.dt0:
+            self.dt, self.calm = 2 * self.dt, 0
+            self.lmp.command(f"timestep {self.dt!r}")
+
+    def close(self) -> None:
+        self.lmp.close()
 
 PRESS_THERMO = "thermo_style custom step f_piston[1] f_piston[2] f_piston[3] f_screen[3]"
 
@@ -197,13 +261,14 @@ PRESS_THERMO = "thermo_style custom step f_piston[1] f_piston[2] f_piston[3] f_s
 class Former:
     """Presses the scene's fibers in the current folder: :meth:`press` is the ``press``
     of :func:`choose_load`; its states are :class:`Rest`, or None for the placed
-    suspension.  ``log`` lists every press."""
+    suspension.  ``log`` lists every press.  ``comm``: the MPI ranks that run LAMMPS
+    together (every rank makes the same calls)."""
 
-    def __init__(self, scene: HandsheetScene, files: RunFiles, deck: Deck):
-        self.scene, self.files, self.deck = scene, files, deck
+    def __init__(self, scene: HandsheetScene, files: RunFiles, deck: Deck, comm=None):
+        self.scene, self.files, self.deck, self.comm = scene, files, deck, comm
         self.trial = 0
         self.log: list[dict] = []     # every press: load, phi, rested, time, restart
-        self.halvings: list[dict] = []    # every block pressed again at a smaller step
+        self.halvings: list[dict] = []    # every span run again at a smaller step (:class:`Spans`)
 
     def walls(self, z_piston: float, load: float) -> list[str]:
         c, fr = self.scene.contacts, self.scene.formation
@@ -231,23 +296,18 @@ class Former:
 
     def _open(self, restart: str | None, z_piston: float, load: float, dt: float):
         """A LAMMPS instance pressing from ``restart`` (None: the placement) at step ``dt``."""
-        again = sum(h["trial"] == self.trial for h in self.halvings)
-        lmp = lammps_instance("-log", f"{self.files.name}.formation-{self.trial}{f'.{again}' if again else ''}.log",
-                              "-screen", "none", "-nocite")
+        stem = f"{self.files.name}.formation-{self.trial}"
+        again = sum(h["stage"] == stem for h in self.halvings)
+        lmp = lammps_instance("-log", f"{stem}{f'.{again}' if again else ''}.log", "-screen", "none", "-nocite",
+                              comm=self.comm)
         # the log follows the piston: height, speed, push, and the screen's force
         lmp.commands_list(self.deck.setup_commands(restart, forces=self.walls(z_piston, load))
                           + [CONTACT_ROWS, PRESS_THERMO, "thermo_modify norm no", f"timestep {dt!r}"])
         return lmp
 
     def _press(self, load: float, state: Rest | None, down_to: float | None) -> Rest:
-        """A press until the piston rests or, with ``down_to``, reaches that height.
-
-        The step: a block of ``check_steps`` that fix fiber/stokes stops because a joint
-        opened (a segment turned too far in one step) is pressed again from the state
-        before it (a restart file of every block) at half the step, down to
-        ``dt / 2**MAX_HALVINGS``; ``CALM_BLOCKS`` blocks without a stop double it again,
-        up to ``dt``.  The piston's drag is the same at every step (its free fall
-        ``load / drag`` too), so the step changes the time resolution, not the press."""
+        """A press until the piston rests or, with ``down_to``, reaches that height, in
+        :class:`Spans` of ``check_steps``."""
         sc, fr = self.scene, self.scene.formation
         self.trial += 1
         z0 = sc.height if state is None else state.z_piston
@@ -255,44 +315,26 @@ class Former:
         free_fall = load / piston_drag(sc, load)
         samples, rested, reached = [], False, False
         lo_s, lo_p = (math.inf, math.inf) if state is None else (state.min_gap_screen, state.min_gap_piston)
-        backup = [f"{self.files.name}.formation-{self.trial}.block-{k}.restart" for k in range(2)]
-        dt, calm, last, z_last = fr.dt, 0, None if state is None else state.restart, z0
         end = t + press_steps(sc) * fr.dt
-        lmp = self._open(last, z0, load, dt)
-        first = True
+        start = None if state is None else state.restart
+        spans = Spans(self._open(start, z0, load, fr.dt), fr.dt, lambda r, dt: self._open(r, z0, load, dt),
+                      f"{self.files.name}.formation-{self.trial}", self.comm, self.halvings, start)
         try:
-            while t < end - 0.5 * dt:
-                try:
-                    lmp.command(f"run {fr.check_steps} {'' if first else 'pre no '}post no")
-                except Exception as e:    # noqa: BLE001 - LAMMPS raises a bare Exception
-                    if "opened by" not in str(e) or dt <= fr.dt / 2**MAX_HALVINGS:
-                        raise
-                    lmp.close()
-                    dt, calm, first = 0.5 * dt, 0, True
-                    self.halvings.append(dict(trial=self.trial, time=t, dt=dt, error=str(e).split("\n")[0]))
-                    lmp = self._open(last, z_last, load, dt)
-                    continue
-                first = False
-                t += fr.check_steps * dt
+            while t < end - 0.5 * spans.dt:
+                t += spans.run(fr.check_steps)
+                lmp = spans.lmp
                 zp, vp = vector(lmp, "piston", 0), vector(lmp, "piston", 1)
-                seg = segments_of(lmp)
+                seg = segments_of(lmp, self.comm)
                 lo_s = min(lo_s, float(plane_gaps(seg["x"], seg["quat"], seg["d_hl"], seg["radius"], 0.0, True).min()))
                 lo_p = min(lo_p, float(plane_gaps(seg["x"], seg["quat"], seg["d_hl"], seg["radius"], zp, False).min()))
-                samples.append((t, zp, vp, vector(lmp, "screen", 2), vector(lmp, "piston", 2), dt))
+                samples.append((t, zp, vp, vector(lmp, "screen", 2), vector(lmp, "piston", 2), spans.dt))
                 if abs(vp) < fr.rest * free_fall:
                     rested = True
                     break
                 reached = down_to is not None and zp <= down_to
                 if reached:
                     break
-                last, z_last = backup[len(samples) % 2], zp
-                # write_restart sorts the atoms anew: the next run sets the fixes up again
-                lmp.command(f"write_restart {last}")
-                first = True
-                calm += 1
-                if calm >= CALM_BLOCKS and dt < fr.dt:
-                    dt, calm = 2 * dt, 0
-                    lmp.command(f"timestep {dt!r}")
+                spans.keep()
             # a press that did not rest has no phi of its own: the search needs rest states
             check(rested or reached, "formation.max_time",
                   f"the piston did not rest within {fr.max_time} under load {load} "
@@ -301,10 +343,10 @@ class Former:
                   + (", ".join(f"({e['load']:.4g}, {e['phi']:.4g})" for e in self.log) or "none"))
             restart = f"{self.files.name}.formation-{self.trial}.restart"
             lmp.command(f"write_restart {restart}")
-            rest = Rest(restart, zp, sc.phi_of(zp), rested, t, lo_s, lo_p, contact_count(lmp), np.array(samples),
-                        seg)
+            rest = Rest(restart, zp, sc.phi_of(zp), rested, t, lo_s, lo_p, contact_count(lmp, self.comm),
+                        np.array(samples), seg)
         finally:
-            lmp.close()
+            spans.close()
         self.log.append(dict(load=load, phi=rest.phi, rested=rested, time=t, z_piston=zp, restart=restart,
                              start=None if state is None else state.restart, fast=down_to is not None))
         return rest
@@ -379,9 +421,12 @@ class Pull:
     cut_x: float
 
 
-def elongate(scene: HandsheetScene, files: RunFiles, deck: Deck, rest: Rest) -> Pull:
+def elongate(scene: HandsheetScene, files: RunFiles, deck: Deck, rest: Rest, comm=None,
+             halvings: list | None = None) -> Pull:
     """The tensile test from the formed state: piston held at its rest height, cell cut,
-    grips driven at +/- u_p; samples of strain, T and the contact count."""
+    grips driven at +/- u_p; samples of strain, T and the contact count, each sample a
+    span of :class:`Spans` (its halvings go to ``halvings``; ``comm``: as
+    :class:`Former`'s)."""
     el, s, c = scene.elongation, scene.sheet, scene.contacts
     grip = grips(scene)
     gauge = grip.x2 - grip.x1
@@ -392,17 +437,35 @@ def elongate(scene: HandsheetScene, files: RunFiles, deck: Deck, rest: Rest) -> 
     n_samples = steps // el.sample_steps
     shots = sorted({int(round(k)) for k in np.linspace(0, n_samples, el.snapshots)}) if el.snapshots else []
     strain, tension, contacts, pictures = [0.0], [], [], []
-    lmp = lammps_instance("-log", f"{files.name}.elongation.log", "-screen", "none", "-nocite")
+    halvings = [] if halvings is None else halvings
+    stem = f"{files.name}.elongation"
+    opened = []
+
+    def instance():
+        opened.append(lammps_instance("-log", f"{stem}{f'.{len(opened)}' if opened else ''}.log", "-screen", "none",
+                                      "-nocite", comm=comm))
+        return opened[-1]
+
+    pulled = dataclasses.replace(deck, dynamics=dataclasses.replace(deck.dynamics, dt=el.dt))
+
+    def reopen(restart: str, dt: float):
+        """From a state of the pull: cut, and gripped (the grips' state is in the file)."""
+        lmp = instance()
+        lmp.commands_list(pulled.setup_commands(restart, forces=forces + [grip.command("grip")])
+                          + [CONTACT_ROWS, f"timestep {dt!r}"])
+        return lmp
+
+    lmp = instance()
     dump = f"write_dump all custom {{}} {' '.join(DUMP_COLUMNS)} modify sort id format float %.17g"
+    spans = None
     try:
-        cmds = dataclasses.replace(deck, dynamics=dataclasses.replace(deck.dynamics, dt=el.dt)) \
-            .setup_commands(rest.restart, forces=forces)
+        cmds = pulled.setup_commands(rest.restart, forces=forces)
         lmp.commands_list(cmds + [CONTACT_ROWS])
         # LAMMPS changes no box before the fixes took their restart state (at the first run);
         # the grips take their segments at their first run, so they come after the cut, and
         # the integrator again after them
         lmp.command("run 0 post no")
-        cut_x, gripped = cut_cell(lmp, s.zeta, (grip.x1, grip.x2))
+        cut_x, gripped = cut_cell(lmp, s.zeta, (grip.x1, grip.x2), comm)
         # fix fiber/grip stops on it too, but the scene can say which field to change
         check(gripped > 0, "elongation.grip_inset",
               f"wherever the sheet is cut, a grip plane at +/-{grip.x2:.4g} from the middle crosses no segment "
@@ -410,20 +473,24 @@ def elongate(scene: HandsheetScene, files: RunFiles, deck: Deck, rest: Rest) -> 
         lmp.commands_list(["unfix dyn", grip.command("grip"), cmds[-1]])
         lmp.command("run 0 post no")
         tension.append(vector(lmp, "grip", 0))
-        contacts.append(contact_count(lmp))
+        contacts.append(contact_count(lmp, comm))
+        spans = Spans(lmp, el.dt, reopen, stem, comm, halvings)
         for k in range(n_samples + 1):
             if k in shots:
                 name = f"{files.name}.strain-{len(pictures)}.dump"
-                lmp.command(dump.format(name))
+                spans.lmp.command(dump.format(name))
                 pictures.append((strain[-1], name))
             if k == n_samples:
                 break
-            lmp.command(f"run {el.sample_steps} pre no post no")
+            spans.keep()
+            spans.run(el.sample_steps)
+            lmp = spans.lmp
             strain.append((vector(lmp, "grip", 3) - gauge) / gauge)
             tension.append(vector(lmp, "grip", 0))
-            contacts.append(contact_count(lmp))
+            contacts.append(contact_count(lmp, comm))
         restart = f"{files.name}.elongation.restart"
-        lmp.command(f"write_restart {restart}")
+        spans.lmp.command(f"write_restart {restart}")
     finally:
-        lmp.close()
+        for one in opened:
+            one.close()
     return Pull(np.array(strain), np.array(tension), np.array(contacts), pictures, gauge, restart, cut_x)

@@ -1,6 +1,7 @@
 #include "fix_fiber_grip.h"
 
 #include "atom.h"
+#include "comm.h"
 #include "domain.h"
 #include "error.h"
 #include "fix_fiber_stokes.h"
@@ -159,8 +160,10 @@ double FixFiberGrip::compute_vector(int i)
   }
 }
 
+// global state, the same on every rank: only rank 0 holds the file
 void FixFiberGrip::write_restart(FILE *fp)
 {
+  if (comm->me != 0) return;
   const double list[2] = {disp, static_cast<double>(gripped)};
   const int size = sizeof(list);
   fwrite(&size, sizeof(int), 1, fp);

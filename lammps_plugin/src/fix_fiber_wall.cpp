@@ -305,9 +305,11 @@ void *FixFiberWall::extract(const char *name, int &dimension)
   return nullptr;
 }
 
-// an implicit piston's speed is its own state (one Newton step per time step)
+// an implicit piston's speed is its own state (one Newton step per time step); the
+// state is global, the same on every rank, and only rank 0 holds the file
 void FixFiberWall::write_restart(FILE *fp)
 {
+  if (comm->me != 0) return;
   const double list[3] = {coord, speed, drag_fibers};
   const int size = sizeof(list);
   fwrite(&size, sizeof(int), 1, fp);

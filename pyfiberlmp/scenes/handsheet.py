@@ -10,8 +10,9 @@ The machinery (placement, pressing with the load search, the cut of the cell and
 pull) is in :mod:`pyfiberlmp.handsheet`; the summary, CSV files, plots and the sweep's
 report in :mod:`pyfiberlmp.scenes.handsheet_report`.
 
-Runs in one process (no checkpoints, no MPI ranks); the restart files of both stages
-stay in the results folder.
+Runs in this process, or on every rank of ``mpirun python -m pyfiberlmp run`` (rank 0
+writes the files), without checkpoints; the restart files of both stages stay in the
+results folder.
 """
 from __future__ import annotations
 
@@ -376,20 +377,28 @@ def run(scene: HandsheetScene, request: Request) -> dict:
     ``summary.json``, ``NAME-formation.csv`` (piston samples of the accepted press),
     ``NAME-tension.csv`` (every sample), ``NAME-curve.csv`` (binned), ``NAME-profile.csv``
     and the plots ``NAME-curve.png``, ``NAME-profile.png``, ``NAME-strain-K.png``."""
-    request.in_one_process("handsheet")
-    name = scene.scene.name
-    files = results_folder(request.out, name, request.scene_text)
-    with contextlib.chdir(files.out):
+    check(not (request.resume or request.np_ > 1), "scene.kind",
+          "a handsheet scene runs from Python without checkpoints: no --resume; on several ranks "
+          "under `mpirun -np N python -m pyfiberlmp run`, not --np")
+    name, comm = scene.scene.name, request.comm
+    rank0 = comm is None or comm.Get_rank() == 0
+    if rank0:
+        results_folder(request.out, name, request.scene_text)
+    if comm is not None:
+        comm.Barrier()
+    with contextlib.chdir(request.out):
         files = RunFiles(Path(), name)
         t0 = time.perf_counter()
-        deck = build(scene, files)
-        former = Former(scene, files, deck)
+        deck = build(scene, files, comm)
+        former = Former(scene, files, deck, comm)
         fr, sh = scene.formation, scene.sheet
         search = choose_load(former.press, former.fast_stage(), sh.phi, sh.phi_tol, fr.load, fr.factor, fr.max_trials)
         rest: Rest = search.state
         t1 = time.perf_counter()
-        pull = elongate(scene, files, deck, rest)
+        pull = elongate(scene, files, deck, rest, comm, former.halvings)
         t2 = time.perf_counter()
+        if not rank0:
+            return {}
         res = report(scene, files, search, rest, pull, dict(formation=t1 - t0, elongation=t2 - t1))
         res["presses"] = former.log
         res["halvings"] = former.halvings

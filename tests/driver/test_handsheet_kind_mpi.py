@@ -1,0 +1,35 @@
+"""The handsheet kind on 1 and 2 MPI ranks (handsheet_kind_mpi.py): its press and
+its pull, with the gathers (segments, contacts) and the cut across the ranks, give
+the same run to round-off."""
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+HERE = Path(__file__).resolve().parent
+
+
+def run(ranks: int, out: Path) -> dict:
+    mpirun = Path(sys.executable).parent / "mpirun"
+    subprocess.run([str(mpirun), "-np", str(ranks), sys.executable, str(HERE / "handsheet_kind_mpi.py"), str(out)],
+                   check=True, timeout=300, capture_output=True)
+    return dict(np.load(out / f"kind-{ranks}.npz"))
+
+
+@pytest.mark.mpi
+def test_one_and_two_ranks_press_and_pull_alike(tmp_path):
+    a, b = run(1, tmp_path), run(2, tmp_path)
+    assert a["samples"][-1, 1] < a["samples"][0, 1] < 3.0      # the piston came down
+    assert len(a["samples"]) == len(b["samples"]) and int(a["contacts"]) == int(b["contacts"])
+    assert np.abs(a["samples"] - b["samples"]).max() < 1e-9
+    assert np.abs(a["gaps"] - b["gaps"]).max() < 1e-9
+    # the gathered orientations (positions: a fiber solved on one rank reaches the
+    # owners of its other segments within the next step, so they are not compared)
+    assert np.abs(a["q"] - b["q"]).max() < 1e-12
+    assert float(a["cut_x"]) == float(b["cut_x"])
+    assert np.all(a["pulled_contacts"] == b["pulled_contacts"])
+    assert np.abs(a["tension"]).max() > 0
+    assert np.abs(a["tension"] - b["tension"]).max() < 1e-8 * np.abs(a["tension"]).max()
+    assert np.abs(a["strain"] - b["strain"]).max() < 1e-12
