@@ -375,7 +375,8 @@ def cut_cell(lmp, width: float, planes: tuple[float, float], comm=None) -> tuple
     (unwrapped with its image flags), x non-periodic and shrink-wrapped.  The sheet is
     homogeneous along the periodic x, so where the cut lies is free: of ``CUT_OFFSETS``
     equally spaced positions x_c, the one whose grip ``planes`` (relative to the cut)
-    cross the most segments on the side with fewer; the sheet is shifted by -x_c, so
+    cross the most segments on the side with fewer, among those with the fewest
+    clashes (:func:`grip_clashes`); the sheet is shifted by -x_c, so
     the cut lies on the old box faces.  Returns x_c and that number of segments.  LAMMPS
     commands and atom-style variables do the work, so any number of ranks (``comm``:
     theirs, to sum the counts) cuts the same way."""
@@ -392,12 +393,19 @@ def cut_cell(lmp, width: float, planes: tuple[float, float], comm=None) -> tuple
         here = int(round(float(np.sum(np.asarray(lmp.numpy.extract_variable(f"cut_cross{k}", "all", 1))[:n]))))
         return here if comm is None else comm.allreduce(here)
 
-    best = (-1, 0.0)
+    seg = segments_of(lmp, comm)
+    ids = np.asarray(lmp.numpy.extract_atom("id"))[:n].copy()
+    everywhere = (lambda a: a) if comm is None else (lambda a: np.concatenate(comm.allgather(a)))
+    order = np.argsort(everywhere(ids))
+    best = (-math.inf, -1, 0.0)
     for xc in np.arange(CUT_OFFSETS) * width / CUT_OFFSETS:
         lmp.command(f"variable cut_xc equal {float(xc)!r}")
         count = min(crossed(k) for k in range(len(planes)))
-        if count > best[0]:
-            best = (count, float(xc))
+        cut_x = everywhere(np.asarray(lmp.numpy.extract_variable("cut_x", "all", 1))[:n].copy())[order]
+        clashes = grip_clashes(cut_x, seg, planes, width)
+        if (-clashes, count) > best[:2]:
+            best = (-clashes, count, float(xc))
+    best = best[1:]
     # the cut positions, stored by a run's setup while the x image flags hold, are set
     # once x is no longer periodic (change_box would wrap them back into the old box)
     lmp.commands_list([f"variable cut_xc equal {best[1]!r}", "fix cut_store all store/state 0 v_cut_x",
@@ -408,6 +416,27 @@ def cut_cell(lmp, width: float, planes: tuple[float, float], comm=None) -> tuple
                                                           *(f"cut_cross{k}" for k in range(len(planes))))),
                        *(f"uncompute {c}" for c in ("cut_spread", "cut_sums", "cut_atom", "cut_fiber"))])
     return best[1], best[0]
+
+
+def grip_clashes(cut_x: np.ndarray, seg: dict, planes: tuple[float, float], width: float) -> int:
+    """Pairs of segments of different fibers whose gripped points (where they cross a
+    grip plane, at x ``cut_x`` after the cut) are closer than the sum of their radii:
+    the grips would hold them in overlap for the whole pull, and the contact between
+    them can only grow as the fibers turn about those points.  y is periodic (``width``)."""
+    p = quat_axes(seg["quat"])
+    reach = seg["d_hl"] * np.abs(p[:, 0])
+    out = 0
+    for plane in planes:
+        on = np.nonzero((cut_x - reach < plane) & (plane < cut_x + reach))[0]
+        s = (plane - cut_x[on]) / p[on, 0]
+        y = seg["x"][on, 1] + s * p[on, 1]
+        z = seg["x"][on, 2] + s * p[on, 2]
+        dy = y[:, None] - y[None, :]
+        dy -= width * np.round(dy / width)
+        near = np.hypot(dy, z[:, None] - z[None, :]) < seg["radius"][on][:, None] + seg["radius"][on][None, :]
+        other = seg["molecule"][on][:, None] != seg["molecule"][on][None, :]
+        out += int(np.triu(near & other, 1).sum())
+    return out
 
 
 @dataclass(frozen=True)

@@ -222,3 +222,74 @@ def test_shipped_scene_sweep_table_is_valid():
     table["sweep"]["parameters"]["fibers.stiffness"] = [1.0]
     with pytest.raises(ValueError, match="sweep.paired"):
         parse_scene(table)
+
+
+class FakeLammps:
+    """Runs nothing: logs the commands, and stops the runs listed in ``stops`` (by their
+    order) as fix fiber/stokes does on an opened joint."""
+
+    def __init__(self, log, stops, name):
+        self.log, self.stops, self.name = log, stops, name
+
+    def command(self, cmd):
+        self.log.append((self.name, cmd))
+        if cmd.startswith("run") and sum(c.startswith("run") for _, c in self.log) in self.stops:
+            raise Exception("ERROR on proc 0: fix fiber/stokes: joint 1-2 of fiber 1 opened by 0.6 radii")
+
+    def close(self):
+        self.log.append((self.name, "close"))
+
+
+def test_spans_halve_the_step_on_an_opened_joint_and_double_it_back():
+    """The stopped span runs again from the state kept last, at half the step and twice
+    the steps (the same time); CALM_BLOCKS spans later the step doubles back; other
+    errors, and a stop on several ranks, pass through."""
+    from pyfiberlmp.handsheet import CALM_BLOCKS, Spans
+    log, reopened = [], []
+
+    def reopen(restart, dt):
+        reopened.append((restart, dt))
+        return FakeLammps(log, {2}, f"lmp{len(reopened)}")
+
+    halvings = []
+    spans = Spans(FakeLammps(log, {2}, "lmp0"), 0.1, reopen, "s", None, halvings, start="start.restart")
+    times = []
+    for _ in range(CALM_BLOCKS + 2):
+        times.append(spans.run(10))
+        spans.keep()
+    assert times[0] == pytest.approx(1.0) and times[1] == pytest.approx(1.0)    # 20 steps of 0.05
+    assert reopened == [("s.span-0.restart", 0.05)] and len(halvings) == 1 and halvings[0]["dt"] == 0.05
+    runs = [c for _, c in log if c.startswith("run")]
+    assert runs[:3] == ["run 10 post no", "run 10 post no", "run 20 post no"]   # after a restart: set up
+    assert ("lmp0", "close") in log
+    assert ("lmp1", "timestep 0.1") in log and runs[-1] == "run 10 post no"
+    assert spans.dt == 0.1
+    # a stop before any state was kept reruns from the start; other errors pass through
+    first = Spans(FakeLammps(log, {len([c for _, c in log if c.startswith("run")]) + 1}, "a"), 0.1, reopen, "t",
+                  None, [], start=None)
+    first.run(5)
+    assert reopened[-1] == (None, 0.05)
+    on_ranks = Spans(FakeLammps(log, {len([c for _, c in log if c.startswith("run")]) + 1}, "b"), 0.1, reopen,
+                     "u", object(), [], start="x")
+    with pytest.raises(Exception, match="opened by"):
+        on_ranks.run(5)
+
+
+def test_grip_clashes_counts_gripped_points_closer_than_two_radii():
+    """Two fibers crossing the plane x = 0.5 at points 1.5 b apart in z clash; 2.5 b apart
+    they do not; segments of one fiber never clash, nor points apart across periodic y."""
+    from pyfiberlmp.handsheet import grip_clashes
+    b, w = 0.01, 2.0
+    rot = [0.5 ** 0.5, 0.0, 0.5 ** 0.5, 0.0]        # e_z turned onto e_x: axis along x
+    def seg(z_second, mol_second, y_second=0.0):
+        return dict(x=np.array([[0.5, 0.0, 0.1], [0.52, y_second, 0.1 + z_second]]), quat=np.array([rot, rot]),
+                    d_hl=np.array([0.1, 0.1]), radius=np.array([b, b]), molecule=np.array([1, mol_second]))
+    cut = lambda s: s["x"][:, 0]                   # noqa: E731
+    one = seg(1.5 * b, 2)
+    assert grip_clashes(cut(one), one, (0.5, 1.5), w) == 1
+    two = seg(2.5 * b, 2)
+    assert grip_clashes(cut(two), two, (0.5, 1.5), w) == 0
+    same = seg(1.5 * b, 1)
+    assert grip_clashes(cut(same), same, (0.5, 1.5), w) == 0
+    wrapped = seg(0.0, 2, y_second=w - 1.5 * b)    # 1.5 b apart through the periodic y
+    assert grip_clashes(cut(wrapped), wrapped, (0.5, 1.5), w) == 1
