@@ -293,3 +293,35 @@ def test_grip_clashes_counts_gripped_points_closer_than_two_radii():
     assert grip_clashes(cut(same), same, (0.5, 1.5), w) == 0
     wrapped = seg(0.0, 2, y_second=w - 1.5 * b)    # 1.5 b apart through the periodic y
     assert grip_clashes(cut(wrapped), wrapped, (0.5, 1.5), w) == 1
+
+
+def test_a_press_continued_from_its_kept_state_is_the_same_press(tmp_path):
+    """The state a span keeps (a restart file, what a halving reruns from) continues the
+    press exactly: the last span run again from the state kept before it ends where the
+    press ended (piston, the screen's force, every segment), with implicit walls and friction."""
+    import contextlib
+    import importlib.util
+    from pyfiberlmp.handsheet import Former, build, segments_of, vector
+    from pyfiberlmp.results import RunFiles
+    spec = importlib.util.spec_from_file_location("kind_mpi", Path(__file__).with_name("handsheet_kind_mpi.py"))
+    kind = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(kind)
+    scene = parse_scene(kind.SCENE)
+    with contextlib.chdir(tmp_path):
+        files = RunFiles(Path(), "k")
+        former = Former(scene, files, build(scene, files))
+        rest = former.fast_stage()
+        kept = len(rest.samples) - 1                 # a state kept after every span but the last
+        assert kept >= 2 and rest.samples[-1, 3] > 0  # fibers rest on the screen
+        lmp = former._open(f"k.formation-1.span-{(kept - 1) % 2}.restart", 0.0, scene.formation.fast_load,
+                           scene.formation.dt)
+        try:
+            lmp.command(f"run {scene.formation.check_steps} post no")
+            again = [vector(lmp, "piston", k) for k in range(3)] + [vector(lmp, "screen", 2)]
+            seg = segments_of(lmp)
+        finally:
+            lmp.close()
+    assert again == pytest.approx([rest.samples[-1, 1], rest.samples[-1, 2], rest.samples[-1, 4],
+                                   rest.samples[-1, 3]], rel=1e-12, abs=1e-14)
+    assert np.abs(seg["x"] - rest.segments["x"]).max() < 1e-13
+    assert np.abs(seg["quat"] - rest.segments["quat"]).max() < 1e-13
