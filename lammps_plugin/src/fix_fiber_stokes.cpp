@@ -888,7 +888,7 @@ void FixFiberStokes::solve_contacts_implicit()
 {
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
   const double dt = update->dt;
-  double **x = kry[0], **r = kry[1], **rh = kry[2], **p = kry[3], **v = kry[4], **s = kry[5], **t = kry[6];
+  double **x = kry[0], **r = kry[1], **p = kry[3];
   double **load = kry[7], **v0 = kry[8];
   auto dots = [&](std::initializer_list<std::pair<double **, double **>> ab, double *out) {
     double loc[3] = {0.0, 0.0, 0.0};
@@ -900,21 +900,10 @@ void FixFiberStokes::solve_contacts_implicit()
     }
     MPI_Allreduce(loc, out, m, MPI_DOUBLE, MPI_SUM, world);
   };
-  // out = A in = in + dt M K in (in known on owned atoms)
-  auto apply_A = [&](double **in, double **out) {
-    comm_vec(in, false);
-    contact_stiffness(in, load, false);
-    for (int i = 0; i < nlocal; i++)
-      for (int k = 0; k < 6; k++) load[i][k] *= dt;
-    apply_mobility(load, out);
-    for (int i = 0; i < nlocal; i++)
-      for (int k = 0; k < 6; k++) out[i][k] += in[i][k];
-  };
   // load = dF(x) = -dt K (x + flow) + base, the contact load increment at x (x known on ghosts)
   auto increment = [&]() {
-    contact_stiffness(x, load, true);
+    contact_stiffness(x, load, true, -dt);
     for (int i = 0; i < nlocal; i++) {
-      for (int k = 0; k < 6; k++) load[i][k] *= -dt;
       const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
       for (int m = lo; m < hi; m++) {
         double bs[3], tq[3];
@@ -1000,39 +989,7 @@ void FixFiberStokes::solve_contacts_implicit()
     // inexact Newton: each pass reduces its own residual by NEWTON_REDUCTION (or to tol / 10)
     const double inner = linear_pass >= 0 ? 0.01 * target
                                           : std::max(0.01 * target, NEWTON_REDUCTION * NEWTON_REDUCTION * rr);
-    double rho = 1.0, alpha = 1.0, omega = 1.0;
-    for (int i = 0; i < nlocal; i++)
-      for (int k = 0; k < 6; k++) rh[i][k] = r[i][k], p[i][k] = v[i][k] = 0.0;
-    for (int it = 0; rr > inner; it++) {
-      if (it == cg_maxiter)
-        error->all(FLERR, "fix fiber/stokes: implicit contacts did not converge in {} iterations at step {} "
-                   "(residual {:.3g} of the velocity scale); reduce the time step or raise maxiter",
-                   cg_maxiter, update->ntimestep, cg_tol * std::sqrt(rr / target));
-      cg_iterations++;
-      dots({{rh, r}}, d);
-      const double beta = (d[0] / rho) * (alpha / omega);
-      rho = d[0];
-      for (int i = 0; i < nlocal; i++)
-        for (int k = 0; k < 6; k++) p[i][k] = r[i][k] + beta * (p[i][k] - omega * v[i][k]);
-      apply_A(p, v);
-      dots({{rh, v}}, d);
-      alpha = rho / d[0];
-      for (int i = 0; i < nlocal; i++)
-        for (int k = 0; k < 6; k++) s[i][k] = r[i][k] - alpha * v[i][k];
-      apply_A(s, t);
-      dots({{t, s}, {t, t}}, d);
-      omega = d[1] > 0.0 ? d[0] / d[1] : 0.0;
-      for (int i = 0; i < nlocal; i++)
-        for (int k = 0; k < 6; k++) {
-          x[i][k] += alpha * p[i][k] + omega * s[i][k];
-          r[i][k] = s[i][k] - omega * t[i][k];
-        }
-      dots({{r, r}}, d);
-      rr = d[0];
-      if (!std::isfinite(rr) || (omega == 0.0 && rr > inner))
-        error->all(FLERR, "fix fiber/stokes: implicit contacts: BiCGStab broke down at step {}",
-                   update->ntimestep);
-    }
+    bicgstab(rr, inner, target);
     comm_vec(x, false);
     if (linear_pass < 0) relinearize(x, jam, NEWTON_TOL * fscale);
   }
@@ -1093,6 +1050,70 @@ void FixFiberStokes::solve_contacts_implicit()
       for (int c = 0; c < 3; c++) fw.seg[k].f[c] += ls[j][c];
     }
   }
+}
+
+/* BiCGStab for the correction of x (kry[0]) from the residual r = b - A x
+   (kry[1], |r|^2 = rr) until |r|^2 <= inner (target: the tolerance's scale,
+   for the message).  The reductions are fused into the vector passes: r.r
+   with the next iteration's rh.r, rh.v and t.s, t.t into the products' last
+   pass, three allreduces an iteration. */
+void FixFiberStokes::bicgstab(double rr, double inner, double target)
+{
+  const int nlocal = atom->nlocal;
+  double **x = kry[0], **r = kry[1], **rh = kry[2], **p = kry[3], **v = kry[4], **s = kry[5], **t = kry[6];
+  double rho = 1.0, alpha = 1.0, omega = 1.0, rhr = rr;    // rh = r: rh.r = r.r
+  for (int i = 0; i < nlocal; i++)
+    for (int k = 0; k < 6; k++) rh[i][k] = r[i][k], p[i][k] = v[i][k] = 0.0;
+  for (int it = 0; rr > inner; it++) {
+    if (it == cg_maxiter)
+      error->all(FLERR, "fix fiber/stokes: implicit contacts did not converge in {} iterations at step {} "
+                 "(residual {:.3g} of the velocity scale); reduce the time step or raise maxiter",
+                 cg_maxiter, update->ntimestep, cg_tol * std::sqrt(rr / target));
+    cg_iterations++;
+    const double beta = (rhr / rho) * (alpha / omega);
+    rho = rhr;
+    for (int i = 0; i < nlocal; i++)
+      for (int k = 0; k < 6; k++) p[i][k] = r[i][k] + beta * (p[i][k] - omega * v[i][k]);
+    double d[2];
+    double **with_v[1] = {rh};
+    apply_A(p, v, with_v, 1, d);
+    alpha = rho / d[0];
+    for (int i = 0; i < nlocal; i++)
+      for (int k = 0; k < 6; k++) s[i][k] = r[i][k] - alpha * v[i][k];
+    double **with_t[2] = {s, t};
+    apply_A(s, t, with_t, 2, d);
+    omega = d[1] > 0.0 ? d[0] / d[1] : 0.0;
+    double loc[2] = {0.0, 0.0};
+    for (int i = 0; i < nlocal; i++)
+      for (int k = 0; k < 6; k++) {
+        x[i][k] += alpha * p[i][k] + omega * s[i][k];
+        r[i][k] = s[i][k] - omega * t[i][k];
+        loc[0] += r[i][k] * r[i][k];
+        loc[1] += rh[i][k] * r[i][k];
+      }
+    MPI_Allreduce(loc, d, 2, MPI_DOUBLE, MPI_SUM, world);
+    rr = d[0], rhr = d[1];
+    if (!std::isfinite(rr) || (omega == 0.0 && rr > inner))
+      error->all(FLERR, "fix fiber/stokes: implicit contacts: BiCGStab broke down at step {}", update->ntimestep);
+  }
+}
+
+/* out = A in = in + dt M K in (in known on owned atoms), and d[m] = out . with[m]
+   over all ranks (m < nd), summed in the pass that finishes out */
+void FixFiberStokes::apply_A(double **in, double **out, double **const *with, int nd, double *d)
+{
+  const int nlocal = atom->nlocal;
+  double **load = kry[7];
+  comm_vec(in, false);
+  contact_stiffness(in, load, false, update->dt);
+  apply_mobility(load, out);
+  double loc[2] = {0.0, 0.0};
+  for (int i = 0; i < nlocal; i++)
+    for (int k = 0; k < 6; k++) {
+      out[i][k] += in[i][k];
+      for (int m = 0; m < nd; m++) loc[m] += with[m][i][k] * out[i][k];
+    }
+  MPI_Allreduce(loc, d, nd, MPI_DOUBLE, MPI_SUM, world);
 }
 
 /* Newton and Coulomb updates of the links at the velocities x (known on
@@ -1180,8 +1201,8 @@ void FixFiberStokes::relinearize(double **x, bool jam, double ftol)
   }
 }
 
-// out = K p on owned atoms (force, torque), p known on ghosts; with_flow adds the flow's share
-void FixFiberStokes::contact_stiffness(double **p, double **out, bool with_flow)
+// out = scale K p on owned atoms (force, torque), p known on ghosts; with_flow adds the flow's share
+void FixFiberStokes::contact_stiffness(double **p, double **out, bool with_flow, double scale)
 {
   const double(*g)[3] = with_flow ? flow.G : nullptr;
   for (int i = 0; i < atom->nlocal; i++) {
@@ -1194,7 +1215,7 @@ void FixFiberStokes::contact_stiffness(double **p, double **out, bool with_flow)
       cross(lk.arm_i, df, tq);
       for (int c = 0; c < 3; c++) F[c] += df[c], T[c] += tq[c];
     }
-    for (int c = 0; c < 3; c++) out[i][c] = F[c], out[i][3 + c] = T[c];
+    for (int c = 0; c < 3; c++) out[i][c] = F[c] * scale, out[i][3 + c] = T[c] * scale;
   }
 }
 

@@ -156,7 +156,9 @@ class FixFiberStokes : public Fix {
   void link_contacts();
   void solve_contacts_implicit();
   void relinearize(double **x, bool jam, double ftol);
-  void contact_stiffness(double **p, double **out, bool with_flow);
+  void bicgstab(double rr, double inner, double target);
+  void apply_A(double **in, double **out, double **const *with, int nd, double *d);
+  void contact_stiffness(double **p, double **out, bool with_flow, double scale);
   void apply_mobility(double **r, double **out);
   void comm_vec(double **a, bool reverse);
   void grow_move();
