@@ -9,7 +9,11 @@
    place (multipliers where the eliminated entries were, plus the pivot rows),
    so one factorization serves many right-hand sides: the per-fiber
    saddle-point system of fix fiber/stokes (kl = ku = 8) is factored once a
-   step and reused by the implicit contact iterations.  Storage grows only. */
+   step and reused by the implicit contact iterations, about 25 solves a
+   factorization.  For them the factors are also copied by columns (pack),
+   which makes both sweeps of a solve runs of contiguous multiply-subtracts
+   that vectorize, where the rows' dot products were a serial chain.
+   Storage grows only. */
 #ifndef FIBERLMP_BANDED_SOLVER_H
 #define FIBERLMP_BANDED_SOLVER_H
 
@@ -27,13 +31,15 @@ class BandedSystem {
     ku = ku_;
     w = 2 * kl + ku + 1;
     a.assign(static_cast<size_t>(n) * w, 0.0);
-    rhs.assign(n, 0.0);
+    // the right-hand side with kl + ku entries before it and kl after, which
+    // the sweeps' fixed-length runs reach past the ends (never read back)
+    rhs.assign(static_cast<size_t>(n) + 2 * kl + ku, 0.0);
     piv.resize(n);
   }
   // A(i, j) for |i - j| within the band
   double &at(int i, int j) { return a[static_cast<size_t>(i) * w + (j - i + kl)]; }
-  double &b(int i) { return rhs[i]; }
-  double *rhs_data() { return rhs.data(); }
+  double &b(int i) { return rhs[kl + ku + i]; }
+  double *rhs_data() { return rhs.data() + kl + ku; }
   int size() const { return n; }
 
   // LU factorization in place; false if a pivot vanishes (singular system)
@@ -61,23 +67,28 @@ class BandedSystem {
         for (int t = 1; t <= width; t++) rr[t] -= m * ri[t];
       }
     }
+    pack();
     return true;
   }
 
-  // solves with the factors in place; x (length n) is overwritten
-  void solve_factored(double *x) const
+  /* solves the stored right-hand side (rhs_data) with the factors, in place:
+     L column by column, then U column by column from the last (each unknown,
+     once final, taken out of the kl + ku rows above it) */
+  void solve_factored()
   {
+    const int u = kl + ku;
+    double *x = rhs_data();
     for (int i = 0; i < n; i++) {
       if (piv[i] != i) std::swap(x[i], x[piv[i]]);
-      const int rlast = std::min(n - 1, i + kl);
-      for (int r = i + 1; r <= rlast; r++) x[r] -= *row(r, i) * x[i];
+      const double xi = x[i], *l = &lc[static_cast<size_t>(i) * kl];
+      double *__restrict xr = x + i + 1;
+      for (int t = 0; t < kl; t++) xr[t] -= l[t] * xi;
     }
-    for (int i = n - 1; i >= 0; i--) {
-      const int width = std::min(n - 1, i + kl + ku) - i;
-      const double *ri = row(i, i);
-      double s = x[i];
-      for (int t = 1; t <= width; t++) s -= ri[t] * x[i + t];
-      x[i] = s / ri[0];
+    for (int j = n - 1; j >= 0; j--) {
+      x[j] *= diag[j];
+      const double xj = x[j], *uj = &uc[static_cast<size_t>(j) * u];
+      double *__restrict xr = x + j - u;
+      for (int t = 0; t < u; t++) xr[t] -= uj[t] * xj;
     }
   }
 
@@ -86,7 +97,7 @@ class BandedSystem {
   bool solve()
   {
     if (!factor()) return false;
-    solve_factored(rhs.data());
+    solve_factored();
     return true;
   }
 
@@ -94,6 +105,24 @@ class BandedSystem {
   int n = 0, kl = 0, ku = 0, w = 1;
   std::vector<double> a, rhs;
   std::vector<int> piv;
+  // the factors by columns: L(i + 1 + t, i) at lc[kl i + t]; U(j - u + t, j)
+  // at uc[u j + t] (u = kl + ku; zero outside the matrix); 1 / U(j, j) at
+  // diag[j] (a division per unknown was the back sweep's critical path)
+  std::vector<double> lc, uc, diag;
+
+  void pack()
+  {
+    const int u = kl + ku;
+    lc.assign(static_cast<size_t>(n) * kl, 0.0);
+    uc.assign(static_cast<size_t>(n) * u, 0.0);
+    diag.resize(n);
+    for (int i = 0; i < n; i++) {
+      for (int r = i + 1; r <= std::min(n - 1, i + kl); r++) lc[static_cast<size_t>(i) * kl + r - i - 1] = *row(r, i);
+      const double *ri = row(i, i);
+      diag[i] = 1.0 / ri[0];
+      for (int j = i + 1; j <= std::min(n - 1, i + u); j++) uc[static_cast<size_t>(j) * u + i - j + u] = ri[j - i];
+    }
+  }
 
   // rows as pointers to their column-c entries: contiguous in the column index
   double *row(int r, int c) { return &a[static_cast<size_t>(r) * w + (c - r + kl)]; }
