@@ -84,11 +84,15 @@ class BandedSystem {
       double *__restrict xr = x + i + 1;
       for (int t = 0; t < kl; t++) xr[t] -= l[t] * xi;
     }
+    // the next unknown is carried in a register: read back from the run's
+    // paired stores it would wait for them to reach the cache
+    double xn = x[n - 1];
     for (int j = n - 1; j >= 0; j--) {
-      x[j] *= diag[j];
-      const double xj = x[j], *uj = &uc[static_cast<size_t>(j) * u];
+      const double xj = xn * diag[j], *uj = &uc[static_cast<size_t>(j) * u];
+      x[j] = xj;
       double *__restrict xr = x + j - u;
-      for (int t = 0; t < u; t++) xr[t] -= uj[t] * xj;
+      xn = xr[u - 1] - uj[u - 1] * xj;
+      for (int t = 0; t < u - 1; t++) xr[t] -= uj[t] * xj;
     }
   }
 
