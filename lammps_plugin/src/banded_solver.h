@@ -73,16 +73,18 @@ class BandedSystem {
 
   /* solves the stored right-hand side (rhs_data) with the factors, in place:
      L column by column, then U column by column from the last (each unknown,
-     once final, taken out of the kl + ku rows above it) */
-  void solve_factored()
+     once final, taken out of the kl + ku rows above it).  KL, KU: the band
+     of reset as constants, which unrolls the runs (the fibers' systems); 0,
+     the band read at run time */
+  template <int KL = 0, int KU = 0> void solve_factored()
   {
-    const int u = kl + ku;
+    const int L = KL ? KL : kl, u = KL ? KL + KU : kl + ku;
     double *x = rhs_data();
     for (int i = 0; i < n; i++) {
       if (piv[i] != i) std::swap(x[i], x[piv[i]]);
-      const double xi = x[i], *l = &lc[static_cast<size_t>(i) * kl];
+      const double xi = x[i], *l = &lc[static_cast<size_t>(i) * L];
       double *__restrict xr = x + i + 1;
-      for (int t = 0; t < kl; t++) xr[t] -= l[t] * xi;
+      for (int t = 0; t < L; t++) xr[t] -= l[t] * xi;
     }
     // the next unknown is carried in a register: read back from the run's
     // paired stores it would wait for them to reach the cache

@@ -257,7 +257,7 @@ class Chain {
       const bool both = s[k].frozen && s[k + 1].frozen;
       for (int r = 0; r < 3; r++) x[oj + r] = both ? 0.0 : acc[3 * k + r] - acc[3 * (k + 1) + r];
     }
-    sys.solve_factored();
+    sys.solve_factored<BAND, BAND>();
     bool finite = true;
     for (int i = 0; i < sys.size() && finite; i++) finite = std::isfinite(x[i]);
     for (int k = 0; k < N; k++) {
