@@ -25,7 +25,13 @@ r_p = 75, helical, mu_s = 20) and runs every case as an ``lmp`` subprocess
   cutoff on the same configuration;
 - the scale-out model of ghosts and communication per rank (:func:`scale_model`,
   docs/performance.md), checked against the measured Nghost on 1 and 2 ranks and
-  tabulated for 10^5 fibers on 64-1024 ranks.
+  tabulated for 10^5 fibers on 64-1024 ranks;
+- the dense state alone (``python benchmarks/bench_dense.py OUT --dense-state``,
+  :func:`dense_state`): implicit contacts at 10x from the state at strain 5 (2500
+  implicit steps, ``write_restart``) on 1 and 2 ranks, with the LAMMPS timing sections
+  per step and, where valgrind is installed, the instructions per step on one rank
+  (callgrind over the run loop): the cost figures that do not depend on the load of a
+  shared machine, to compare builds.
 """
 from __future__ import annotations
 
@@ -686,6 +692,78 @@ def run(outdir: Path, quick: bool = False, work_precision_only: bool = False) ->
     return {"name": "dense", "results": res, "markdown": _markdown(res, budget), "figures": []}
 
 
+def _instructions(folder: Path, name: str, cmds: list[str]) -> float | None:
+    """Instructions of the run loop of `cmds` on one rank (callgrind, collecting inside
+    Verlet::run only), or None without valgrind."""
+    if not shutil.which("valgrind"):
+        return None
+    import lammps.executable    # noqa: F401  (sets the plugin path of the lmp binary for the children)
+    import lammps
+    deck = folder / f"{name}.in"
+    deck.write_text("\n".join(cmds) + "\n")
+    proc = subprocess.run(["valgrind", "--tool=callgrind", "--toggle-collect=*Verlet::run*",
+                           f"--callgrind-out-file={folder / (name + '.cg')}", str(Path(lammps.__file__).parent / "lmp"),
+                           "-in", str(deck), "-log", str(folder / f"{name}.log"), "-screen", "none", "-nocite"],
+                          cwd=folder, capture_output=True, text=True, timeout=7200)
+    m = re.search(r"Collected : (\d+)", proc.stderr)
+    return float(m.group(1)) if m else None
+
+
+def dense_state(outdir: Path, quick: bool = False, label: str = "") -> dict:
+    """Implicit contacts at 10x (tol 1e-4, order 1) from the dense state at strain 5 on 1 and 2
+    ranks: ms/step (wall and CPU), the timing sections per step, Krylov iterations and Newton
+    passes per step, and the instructions per step on one rank (callgrind)."""
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    prep_steps, steps, cg_steps = (250, 50, 10) if quick else (2500, 250, 50)
+    res: dict = {"label": label}
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        base, scene = _scene_commands(folder)
+        dt = 10 * scene.run.dt
+        cmds = _edit(base, dt, " contacts implicit tol 1e-4 order 1")
+        restart = folder / "dense.restart"
+        prep, _ = _lmp(folder, "dense_prep", cmds + [f"run {prep_steps}", f"write_restart {restart}"], 1, 7200)
+        if prep["error"]:
+            return {"error": f"preparation run stopped: {prep['error']}"}
+        again = [f"read_restart {restart}"] + [c for c in cmds if not c.startswith(IN_RESTART)]
+        res.update(start_strain=prep_steps * dt, dt=dt, steps=steps)
+        for ranks in (1, 2):
+            # the averages over the run (its length divides the restart's step: one window)
+            log, _ = _lmp(folder, f"dense_{ranks}", again + _thermo(True, steps, running=True) + [f"run {steps}"],
+                          ranks, 7200)
+            last = log["thermo"][-1] if log["thermo"] else []
+            wall = log.get("loop_s", float("nan"))
+            res[str(ranks)] = {"error": log["error"], "ms_per_step_wall": 1e3 * wall / steps,
+                               "ms_per_step_cpu": 1e3 * wall * log.get("cpu_use", float("nan")) / steps,
+                               "sections_ms_per_step": {k: 1e3 * v / steps for k, v in log["sections"].items()},
+                               "krylov_per_step": last[2] if len(last) > 2 else None,
+                               "passes_per_step": last[3] if len(last) > 3 else None}
+        ins = _instructions(folder, "dense_cg", again + [f"run {cg_steps}"])
+        res["instructions_per_step"] = ins / cg_steps if ins else None
+    (outdir / f"dense_state{'_' + label if label else ''}.json").write_text(json.dumps(res, indent=2, default=float))
+    return res
+
+
+def _dense_state_markdown(res: dict) -> list[str]:
+    if "error" in res:
+        return [f"Dense state: {res['error']}"]
+    ins = res["instructions_per_step"]
+    lines = [f"Implicit contacts at dt {res['dt']:.1e} (tol 1e-4) from the state at strain {res['start_strain']:.3g}, "
+             f"{res['steps']} steps{' (' + res['label'] + ')' if res['label'] else ''}; instructions per step on one rank "
+             f"(callgrind, run loop): {'-' if ins is None else f'{ins / 1e6:.1f} M'}", "",
+             "| ranks | ms/step wall | ms/step CPU | Krylov its/step | passes/step | " + " | ".join(SECTIONS) + " |",
+             "|---|---|---|---|---|" + "---|" * len(SECTIONS)]
+    for ranks in ("1", "2"):
+        c = res[ranks]
+        its = "-" if c["krylov_per_step"] is None else f"{c['krylov_per_step']:.2f}"
+        passes = "-" if c["passes_per_step"] is None else f"{c['passes_per_step']:.2f}"
+        lines.append(f"| {ranks}{' (' + c['error'][:60] + ')' if c['error'] else ''} | {c['ms_per_step_wall']:.2f} | "
+                     f"{c['ms_per_step_cpu']:.2f} | {its} | {passes} | " + " | ".join(
+                         f"{c['sections_ms_per_step'].get(k, float('nan')):.2f}" for k in SECTIONS) + " |")
+    return lines
+
+
 def scale_out_only(outdir: Path, quick: bool = False, label: str = "") -> dict:
     """The 1- against 2-rank runs alone (``python benchmarks/bench_dense.py --scale-out OUT``):
     to compare builds, e.g. before and after a change, in one session."""
@@ -701,7 +779,11 @@ def scale_out_only(outdir: Path, quick: bool = False, label: str = "") -> dict:
 
 if __name__ == "__main__":
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    if "--scale-out" in sys.argv:
+    if "--dense-state" in sys.argv:
+        label = next((a.split("=", 1)[1] for a in sys.argv if a.startswith("--label=")), "")
+        print("\n".join(_dense_state_markdown(dense_state(Path(args[0] if args else "bench_out"),
+                                                          "--quick" in sys.argv, label))))
+    elif "--scale-out" in sys.argv:
         label = next((a.split("=", 1)[1] for a in sys.argv if a.startswith("--label=")), "")
         res = scale_out_only(Path(args[0] if args else "bench_out"), "--quick" in sys.argv, label)
         print("\n".join(_scale_out_markdown(res["scale_out"], f" ({label})" if label else "") + [""]
