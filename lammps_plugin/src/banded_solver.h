@@ -30,14 +30,17 @@ class BandedSystem {
     kl = kl_;
     ku = ku_;
     w = 2 * kl + ku + 1;
-    a.assign(static_cast<size_t>(n) * w, 0.0);
+    // kl + ku zero rows before the matrix and kl after it: the copy by
+    // columns (pack) reads past its corners without bounds
+    a.assign(static_cast<size_t>(n + 2 * kl + ku) * w, 0.0);
+    packed = false;
     // the right-hand side with kl + ku entries before it and kl after, which
     // the sweeps' fixed-length runs reach past the ends (never read back)
     rhs.assign(static_cast<size_t>(n) + 2 * kl + ku, 0.0);
     piv.resize(n);
   }
   // A(i, j) for |i - j| within the band
-  double &at(int i, int j) { return a[static_cast<size_t>(i) * w + (j - i + kl)]; }
+  double &at(int i, int j) { return *row(i, j); }
   double &b(int i) { return rhs[kl + ku + i]; }
   double *rhs_data() { return rhs.data() + kl + ku; }
   int size() const { return n; }
@@ -45,6 +48,7 @@ class BandedSystem {
   // LU factorization in place; false if a pivot vanishes (singular system)
   bool factor()
   {
+    packed = false;
     for (int i = 0; i < n; i++) {
       const int rlast = std::min(n - 1, i + kl), width = std::min(n - 1, i + kl + ku) - i;
       int p = i;
@@ -67,7 +71,6 @@ class BandedSystem {
         for (int t = 1; t <= width; t++) rr[t] -= m * ri[t];
       }
     }
-    pack();
     return true;
   }
 
@@ -79,6 +82,7 @@ class BandedSystem {
   template <int KL = 0, int KU = 0> void solve_factored()
   {
     const int L = KL ? KL : kl, u = KL ? KL + KU : kl + ku;
+    if (!packed) pack(L, u);
     double *x = rhs_data();
     for (int i = 0; i < n; i++) {
       if (piv[i] != i) std::swap(x[i], x[piv[i]]);
@@ -113,26 +117,31 @@ class BandedSystem {
   std::vector<int> piv;
   // the factors by columns: L(i + 1 + t, i) at lc[kl i + t]; U(j - u + t, j)
   // at uc[u j + t] (u = kl + ku; zero outside the matrix); 1 / U(j, j) at
-  // diag[j] (a division per unknown was the back sweep's critical path)
+  // diag[j] (a division per unknown was the back sweep's critical path).
+  // Made at the first solve after a factorization (packed).
   std::vector<double> lc, uc, diag;
+  bool packed = false;
 
-  void pack()
+  // L = kl, u = kl + ku, as solve_factored has them (constants for the fibers)
+  void pack(const int L, const int u)
   {
-    const int u = kl + ku;
-    lc.assign(static_cast<size_t>(n) * kl, 0.0);
-    uc.assign(static_cast<size_t>(n) * u, 0.0);
+    lc.resize(static_cast<size_t>(n) * L);
+    uc.resize(static_cast<size_t>(n) * u);
     diag.resize(n);
     for (int i = 0; i < n; i++) {
-      for (int r = i + 1; r <= std::min(n - 1, i + kl); r++) lc[static_cast<size_t>(i) * kl + r - i - 1] = *row(r, i);
-      const double *ri = row(i, i);
-      diag[i] = 1.0 / ri[0];
-      for (int j = i + 1; j <= std::min(n - 1, i + u); j++) uc[static_cast<size_t>(j) * u + i - j + u] = ri[j - i];
+      // rows past the end are the zero rows after the matrix
+      for (int t = 0; t < L; t++) lc[static_cast<size_t>(i) * L + t] = *row(i + 1 + t, i);
+      diag[i] = 1.0 / *row(i, i);
+      // rows before the start are the zero rows before it; U's entries past
+      // the matrix's last column stay zero in the factorization
+      for (int t = 0; t < u; t++) uc[static_cast<size_t>(i) * u + t] = *row(i - u + t, i);
     }
+    packed = true;
   }
 
   // rows as pointers to their column-c entries: contiguous in the column index
-  double *row(int r, int c) { return &a[static_cast<size_t>(r) * w + (c - r + kl)]; }
-  const double *row(int r, int c) const { return &a[static_cast<size_t>(r) * w + (c - r + kl)]; }
+  double *row(int r, int c) { return &a[static_cast<size_t>(r + kl + ku) * w + (c - r + kl)]; }
+  const double *row(int r, int c) const { return &a[static_cast<size_t>(r + kl + ku) * w + (c - r + kl)]; }
 };
 
 #endif
