@@ -9,7 +9,11 @@
    place (multipliers where the eliminated entries were, plus the pivot rows),
    so one factorization serves many right-hand sides: the per-fiber
    saddle-point system of fix fiber/stokes (kl = ku = 8) is factored once a
-   step and reused by the implicit contact iterations.  Storage grows only. */
+   step and reused by the implicit contact iterations, about 25 solves a
+   factorization.  For them the factors are also copied by columns (pack),
+   which makes both sweeps of a solve runs of contiguous multiply-subtracts
+   that vectorize, where the rows' dot products were a serial chain.
+   Storage grows only. */
 #ifndef FIBERLMP_BANDED_SOLVER_H
 #define FIBERLMP_BANDED_SOLVER_H
 
@@ -26,19 +30,25 @@ class BandedSystem {
     kl = kl_;
     ku = ku_;
     w = 2 * kl + ku + 1;
-    a.assign(static_cast<size_t>(n) * w, 0.0);
-    rhs.assign(n, 0.0);
+    // kl + ku zero rows before the matrix and kl after it: the copy by
+    // columns (pack) reads past its corners without bounds
+    a.assign(static_cast<size_t>(n + 2 * kl + ku) * w, 0.0);
+    packed = false;
+    // the right-hand side with kl + ku entries before it and kl after, which
+    // the sweeps' fixed-length runs reach past the ends (never read back)
+    rhs.assign(static_cast<size_t>(n) + 2 * kl + ku, 0.0);
     piv.resize(n);
   }
   // A(i, j) for |i - j| within the band
-  double &at(int i, int j) { return a[static_cast<size_t>(i) * w + (j - i + kl)]; }
-  double &b(int i) { return rhs[i]; }
-  double *rhs_data() { return rhs.data(); }
+  double &at(int i, int j) { return *row(i, j); }
+  double &b(int i) { return rhs[kl + ku + i]; }
+  double *rhs_data() { return rhs.data() + kl + ku; }
   int size() const { return n; }
 
   // LU factorization in place; false if a pivot vanishes (singular system)
   bool factor()
   {
+    packed = false;
     for (int i = 0; i < n; i++) {
       const int rlast = std::min(n - 1, i + kl), width = std::min(n - 1, i + kl + ku) - i;
       int p = i;
@@ -64,20 +74,31 @@ class BandedSystem {
     return true;
   }
 
-  // solves with the factors in place; x (length n) is overwritten
-  void solve_factored(double *x) const
+  /* solves the stored right-hand side (rhs_data) with the factors, in place:
+     L column by column, then U column by column from the last (each unknown,
+     once final, taken out of the kl + ku rows above it).  KL, KU: the band
+     of reset as constants, which unrolls the runs (the fibers' systems); 0,
+     the band read at run time */
+  template <int KL = 0, int KU = 0> void solve_factored()
   {
+    const int L = KL ? KL : kl, u = KL ? KL + KU : kl + ku;
+    if (!packed) pack(L, u);
+    double *x = rhs_data();
     for (int i = 0; i < n; i++) {
       if (piv[i] != i) std::swap(x[i], x[piv[i]]);
-      const int rlast = std::min(n - 1, i + kl);
-      for (int r = i + 1; r <= rlast; r++) x[r] -= *row(r, i) * x[i];
+      const double xi = x[i], *l = &lc[static_cast<size_t>(i) * L];
+      double *__restrict xr = x + i + 1;
+      for (int t = 0; t < L; t++) xr[t] -= l[t] * xi;
     }
-    for (int i = n - 1; i >= 0; i--) {
-      const int width = std::min(n - 1, i + kl + ku) - i;
-      const double *ri = row(i, i);
-      double s = x[i];
-      for (int t = 1; t <= width; t++) s -= ri[t] * x[i + t];
-      x[i] = s / ri[0];
+    // the next unknown is carried in a register: read back from the run's
+    // paired stores it would wait for them to reach the cache
+    double xn = x[n - 1];
+    for (int j = n - 1; j >= 0; j--) {
+      const double xj = xn * diag[j], *uj = &uc[static_cast<size_t>(j) * u];
+      x[j] = xj;
+      double *__restrict xr = x + j - u;
+      xn = xr[u - 1] - uj[u - 1] * xj;
+      for (int t = 0; t < u - 1; t++) xr[t] -= uj[t] * xj;
     }
   }
 
@@ -86,7 +107,7 @@ class BandedSystem {
   bool solve()
   {
     if (!factor()) return false;
-    solve_factored(rhs.data());
+    solve_factored();
     return true;
   }
 
@@ -94,10 +115,33 @@ class BandedSystem {
   int n = 0, kl = 0, ku = 0, w = 1;
   std::vector<double> a, rhs;
   std::vector<int> piv;
+  // the factors by columns: L(i + 1 + t, i) at lc[kl i + t]; U(j - u + t, j)
+  // at uc[u j + t] (u = kl + ku; zero outside the matrix); 1 / U(j, j) at
+  // diag[j] (a division per unknown was the back sweep's critical path).
+  // Made at the first solve after a factorization (packed).
+  std::vector<double> lc, uc, diag;
+  bool packed = false;
+
+  // L = kl, u = kl + ku, as solve_factored has them (constants for the fibers)
+  void pack(const int L, const int u)
+  {
+    lc.resize(static_cast<size_t>(n) * L);
+    uc.resize(static_cast<size_t>(n) * u);
+    diag.resize(n);
+    for (int i = 0; i < n; i++) {
+      // rows past the end are the zero rows after the matrix
+      for (int t = 0; t < L; t++) lc[static_cast<size_t>(i) * L + t] = *row(i + 1 + t, i);
+      diag[i] = 1.0 / *row(i, i);
+      // rows before the start are the zero rows before it; U's entries past
+      // the matrix's last column stay zero in the factorization
+      for (int t = 0; t < u; t++) uc[static_cast<size_t>(i) * u + t] = *row(i - u + t, i);
+    }
+    packed = true;
+  }
 
   // rows as pointers to their column-c entries: contiguous in the column index
-  double *row(int r, int c) { return &a[static_cast<size_t>(r) * w + (c - r + kl)]; }
-  const double *row(int r, int c) const { return &a[static_cast<size_t>(r) * w + (c - r + kl)]; }
+  double *row(int r, int c) { return &a[static_cast<size_t>(r + kl + ku) * w + (c - r + kl)]; }
+  const double *row(int r, int c) const { return &a[static_cast<size_t>(r + kl + ku) * w + (c - r + kl)]; }
 };
 
 #endif
