@@ -790,9 +790,12 @@ void FixFiberStokes::finish_one(FiberWork &fw)
   step.advance(fw.seg.data(), N, dt);
   if (step.worst_gap > 0.5) {
     const tagint first = mol_first[fw.mol];
+    // the likely cause, should the implicit contacts have fallen back at this step
     error->one(FLERR, "fix fiber/stokes: joint {}-{} of fiber {} opened by {:.3g} radii in one step "
-               "at step {}; reduce the time step", first + step.worst_joint - 1, first + step.worst_joint,
-               fw.mol, step.worst_gap, update->ntimestep);
+               "at step {}{}; reduce the time step", first + step.worst_joint - 1, first + step.worst_joint,
+               fw.mol, step.worst_gap, update->ntimestep,
+               contact_implicit && cg_stats[5] > 0.0 ? " (the implicit contacts' Newton iterations did not converge: "
+               "the linearly implicit fallback moved it)" : "");
   }
   for (int k = 0; k < N; k++) {
     const FiberChain::Segment &g = fw.seg[k];
@@ -982,15 +985,23 @@ void FixFiberStokes::solve_contacts_implicit()
     if (linear_pass >= 0 ? pass > linear_pass : pass > 0 && rr <= target) break;
     if (pass == cg_maxpass) {
       // Newton on the contact laws did not settle (it can cycle in a loaded network):
-      // the step falls back to the linearly implicit one, every contact law linearized
-      // at the start of the step as the pair left it, solved to the tolerance
+      // the step falls back to the linearly implicit one, every normal law linearized
+      // at the start of the step as the pair left it and every frictional contact
+      // stuck (jammed for the step), solved to the tolerance.  K is then symmetric
+      // positive semi-definite, so I + dt M K is regular and the step dissipates.  A
+      // sliding contact's friction mu_k F_N t would follow F_N, and where it presses
+      // the contact shut faster than the repulsion opens it (mu_k m_tn < -m_nn, the
+      // velocity responses of the gap to a unit tangential and normal force: the
+      // Painleve case, common at mu_k 20) I + dt M K is singular near dt a F_N
+      // (mu_k |m_tn| - m_nn) = 1: the velocities of such a step opened a joint
       if (comm->me == 0)
         error->warning(FLERR, "fix fiber/stokes: implicit contacts: Newton iterations did not converge in "
                        "{} passes at step {} (residual {:.3g} of the velocity scale); the step is linearly "
-                       "implicit (contact laws linearized at its start)", cg_maxpass, update->ntimestep,
-                       cg_tol * std::sqrt(rr / target));
+                       "implicit (normal laws linearized at its start, frictional contacts stuck)", pass,
+                       update->ntimestep, cg_tol * std::sqrt(rr / target));
       cg_fallbacks++;
       cpair->links = start_links;
+      for (auto &lk : cpair->links) lk.mu = 0.0;
       slip_ratio.assign(start_links.size(), 1.0);
       for (int i = 0; i < nlocal; i++)
         for (int k = 0; k < 6; k++) x[i][k] = v0[i][k];
@@ -1038,8 +1049,9 @@ void FixFiberStokes::solve_contacts_implicit()
   }
 
   // the Coulomb state of the links at the solution (x known on ghosts)
+  cg_solves++;
   double st[NSTAT] = {static_cast<double>(cg_iterations), static_cast<double>(passes), 0.0, 0.0, 0.0,
-                      linear_pass >= 0 ? 1.0 : 0.0};
+                      linear_pass >= 0 ? 1.0 : 0.0, static_cast<double>(cg_fallbacks)};
   for (int i = 0; i < nlocal; i++) {
     const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
     for (int m = lo; m < hi; m++) {
@@ -1056,7 +1068,7 @@ void FixFiberStokes::solve_contacts_implicit()
     }
   }
   MPI_Allreduce(st + 2, cg_stats + 2, 3, MPI_DOUBLE, MPI_SUM, world);
-  cg_stats[0] = st[0], cg_stats[1] = st[1], cg_stats[5] = st[5];
+  cg_stats[0] = st[0], cg_stats[1] = st[1], cg_stats[5] = st[5], cg_stats[6] = st[6];
 
   // the load increment at the solution
   increment();
@@ -1368,4 +1380,7 @@ void FixFiberStokes::post_run()
     utils::logmesg(lmp, "fix fiber/stokes: fiber gather per step and rank: {:.4g} messages, {:.4g} bytes, "
                    "{:.4g} segments sent to the ranks solving their fibers (max {:.4g}, {:.4g}, {:.4g})\n",
                    sum[0] / np, sum[1] / np, sum[2] / np, most[0], most[1], most[2]);
+  if (comm->me == 0 && contact_implicit)
+    utils::logmesg(lmp, "fix fiber/stokes: implicit contacts: {} of {} steps since the fix was defined fell back "
+                   "to the linearly implicit step (frictional contacts stuck)\n", cg_fallbacks, cg_solves);
 }

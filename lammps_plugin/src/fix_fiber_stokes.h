@@ -134,10 +134,11 @@ class FixFiberStokes : public Fix {
   int contact_implicit, cg_maxiter, cg_maxpass, cg_iterations;
   // f_ID[1..NSTAT] of the last step (all ranks): Krylov iterations, passes, sliding
   // links, sticking links beyond mu_s F_N, links held sticking beyond mu_k F_N after
-  // sliding at the start of the step, linearly implicit (1) or not (0)
-  static constexpr int NSTAT = 6;
+  // sliding at the start of the step, linearly implicit (1) or not (0); the linearly
+  // implicit steps since the fix was defined
+  static constexpr int NSTAT = 7;
   double cg_stats[NSTAT] = {};
-  bigint cg_fallbacks = 0;                             // linearly implicit steps (Newton gave up)
+  bigint cg_fallbacks = 0, cg_solves = 0;              // linearly implicit steps (Newton gave up), all steps
   std::vector<PairFiberContact::Link> start_links;      // the links as the pair made them this step
   std::vector<double> slip_ratio;                       // per link: r of link_force (kt's share across a slip)
   double cg_tol;

@@ -4,7 +4,8 @@ solution as dt falls and settles exactly where the repulsion balances the load
 at 20x the explicit limit; a pressed stack does the same; a frictional contact in
 shear flow, sticking and sliding in a turning direction, converges at first order;
 the fallback after the Newton passes is the linearly implicit step, with a
-warning; Coulomb friction holds
+warning, and holds frictional contacts stuck where sliding friction would press
+them shut faster than the repulsion opens them; Coulomb friction holds
 without creep below mu_s N and slides at the free-draining velocity above it, at
 10x the explicit step; 1 and 2 ranks agree through box flips; a restart in the
 middle of the run is exact."""
@@ -180,6 +181,71 @@ def test_fallback_is_the_linearly_implicit_step_and_warns(tmp_path):
     assert np.allclose(gaps, expect, rtol=1e-9, atol=0)
     # one warning a step, and one for the first step, which the setup of 'run 0' solves
     assert log.read_text().count("Newton iterations did not converge in 1 passes") == nsteps + 1
+
+
+def bent_fiber_sliding(tmp_path: Path, dt: float, on: bool, passes: int | None, T: float = 0.3,
+                       every: int = 1) -> tuple[np.ndarray, np.ndarray, float]:
+    """The bent fiber's first segment on a frozen one: positions of its two segments
+    every `every` steps over T, the fix's vector at each, and the run's fallbacks.
+    The fiber (two segments, bent by 1 rad in the x-z plane, stiff joint) lies with
+    its first segment along x across the frozen segment, half a unit off its centre,
+    pressed by 1 and pulled by 100 along -x (5 mu_s N: it slides).  Its friction then
+    turns the fiber into the contact: a unit tangential force at the contact closes
+    the gap faster than mu_k^-1 times a unit normal force opens it (the Painleve case),
+    so the sliding law, friction mu_k F_N following F_N, makes I + dt M K singular
+    near dt a F_N (mu_k |m_tn| - m_nn) = 1; `passes` 1 makes every step with a
+    contact fall back to the linearly implicit step."""
+    from pyfiberlmp.fibers import JointType, from_points
+    load, pull, mu, s = 1.0, 100.0, 20.0, 0.5
+    zt = segment_drag(ETA, L_B, B)["zt_perp"]
+    zc = 2 * B + np.log(F0 / load) / ALPHA
+    top = from_points([(-s - L_B, 0, zc), (-s + L_B, 0, zc), (-s + L_B + 2 * L_B * np.cos(1.0), 0,
+                                                                zc + 2 * L_B * np.sin(1.0))], B)
+    theta, phi = top.joint_angles()[0]
+    data = write_data(tmp_path / "bent.data", [one_segment((0, 0, 0), (0, 1, 0), L_A, B), top], Box.cube(40.0))
+    dyn = Dynamics(eta=ETA, dt=dt, ghost_cutoff=2 * L_A + 1.0, frozen_ids=(1,))
+    cmds = Deck(str(data), [JointType(kb=50.0, kt=50.0, theta_eq=theta, phi_eq=phi)], dyn).setup_commands(
+        forces=pair_commands(mu, mu, 10.0 * zt) + ["group top molecule 2",
+                                                  f"fix press top addforce {-pull / 2} 0.0 {-load / 2}"])
+    extra = IMPLICIT.replace("order 1", f"passes {passes} order 1") if passes else IMPLICIT
+    cmds = [c + (extra if on else " order 1") if c.startswith("fix dyn") else c for c in cmds]
+    import pyfiberlmp
+    from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
+    lmp = pyfiberlmp.lammps_instance("-screen", "none", "-log", "none")
+    for c in cmds:
+        lmp.command(c)
+    lmp.command("run 0 post no")
+    x, st = [], []
+    for _ in range(round(T / dt) // every):
+        lmp.command(f"run {every} pre no post no")
+        x.append(state(lmp)[0][1:].copy())
+        if on:
+            st.append([lmp.extract_fix("dyn", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, i) for i in range(6)])
+    fallbacks = lmp.extract_fix("dyn", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 6) if on else 0.0
+    lmp.close()
+    return np.array(x), np.array(st), fallbacks
+
+
+def test_fallback_sticks_the_contacts_and_stays_as_slow_as_the_motion(tmp_path):
+    # the fallback holds every frictional contact stuck for the step (sliding friction
+    # that follows F_N there moved the fiber 3 times faster than it ever moves): no
+    # step is faster than the explicit reference's fastest (5% for its own sampling),
+    # and the step converges at first order to the reference
+    ref, _, _ = bent_fiber_sliding(tmp_path, 2e-4, False, None, every=5)
+    ref_speed = np.linalg.norm(np.diff(ref[:, 0], axis=0), axis=1).max() / (5 * 2e-4)
+    err = []
+    for dt in (0.03, 0.015, 0.0075):
+        x, st, fallbacks = bent_fiber_sliding(tmp_path, dt, True, 1)
+        fell = st[:, 5] == 1.0
+        # the fiber slides off after about 0.2; the count has the setup's step too
+        assert fell.sum() >= 0.6 * len(st) and fallbacks == fell.sum() + 1
+        # f_dyn[3]: no contact slides in a step that fell back
+        assert np.all(st[fell, 2] == 0.0)
+        speed = np.linalg.norm(np.diff(x[:, 0], axis=0), axis=1) / dt
+        assert speed.max() < 1.05 * ref_speed
+        err.append(np.abs(x[-1] - ref[-1]).max())
+    order = np.log2(np.array(err[:-1]) / np.array(err[1:]))
+    assert np.all((order > 0.75) & (order < 1.5)), order
 
 
 @pytest.mark.parametrize("n", [2, 3])
