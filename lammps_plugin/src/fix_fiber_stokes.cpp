@@ -981,9 +981,15 @@ void FixFiberStokes::solve_contacts_implicit()
     double rr = d[0];
     // links jam only once Newton has stalled (the residual rose over the last pass)
     const bool jam = pass >= JAMPASS && rr > rr_last;
+    // Newton's last phase: contact states settled, the residual falls by about
+    // NEWTON_REDUCTION a pass (each pass solves its linear system that far), close to tol
+    const bool closing = pass > 0 && rr <= 0.25 * rr_last && rr <= 1e4 * target;
     rr_last = rr;
     if (linear_pass >= 0 ? pass > linear_pass : pass > 0 && rr <= target) break;
-    if (pass == cg_maxpass) {
+    // a step still closing in on tol at the end of the passes gets the few it needs (the
+    // residual halves a pass from within 100 tol: at most 7 more); on floc_helix at 10x
+    // its step 4 of the first 5 fallbacks (29000 steps) were 2-20 tol off, at 0.15-0.32 a pass
+    if (linear_pass < 0 && pass >= cg_maxpass && !closing) {
       // Newton on the contact laws did not settle (it can cycle in a loaded network):
       // the step falls back to the linearly implicit one, every normal law linearized
       // at the start of the step as the pair left it and every frictional contact
