@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 import typing
 from dataclasses import dataclass
 
@@ -121,29 +122,56 @@ class LoadSearch:
     trials: list[tuple[float, float]]
 
 
-def choose_load(press, start, phi: float, tol: float, load: float, factor: float, max_trials: int) -> LoadSearch:
+def next_load(below: list[tuple[float, float]], above: tuple[float, float] | None, phi: float,
+              factor: float) -> float:
+    """The next load of :func:`choose_load`, from the rests below the band so far (``below``,
+    (load, phi) in order) and the lightest press above it (``above``, or None).
+
+    A fiber network's pressure grows as a power of its volume fraction (van Wyk's
+    ``P ~ phi^3`` for random rods), so ``log M`` is about linear in ``log phi``: the next load is
+    that line through the two nearest points, evaluated at the target.  Without a press above,
+    it extrapolates the last two rests below, growing the load by at most ``factor`` (one
+    rest below: by ``factor``); between a rest below and a press
+    above it interpolates, kept within the middle 80% of the bracket (in log M), so that a
+    sheet that does not follow the law still halves the bracket in a few trials."""
+    if above is None:
+        m2, p2 = below[-1]
+        if len(below) < 2 or not (below[-2][0] < m2 and below[-2][1] < p2):
+            return m2 * factor
+        m1, p1 = below[-2]
+        grow = math.log(m2 / m1) / math.log(p2 / p1) * math.log(phi / p2)
+        return m2 * math.exp(min(grow, math.log(factor)))
+    if not below:
+        return above[0] / factor
+    (mb, pb), (ma, pa) = below[-1], above
+    t = math.log(phi / pb) / math.log(pa / pb) if pa > pb else 0.5
+    return mb * (ma / mb) ** min(max(t, 0.1), 0.9)
+
+
+def choose_load(press, start, phi: float, tol: float, load: float, factor: float, max_trials: int,
+                known: tuple[float, float] | None = None) -> LoadSearch:
     """The load schedule with bisection (see the module docstring).
 
     ``press(load, state) -> (phi, state)`` presses from ``state`` under ``load`` until
-    rest; ``phi(load)`` must grow with the load.  Loads grow by ``factor`` from
-    ``load`` while phi stays below ``phi - tol``; after the first overshoot the next
-    load is the geometric mean of the last load below and the first above, always
-    pressed from the state of the last load below.  ValueError after ``max_trials``."""
+    rest (or, above the band, until it is sure to end there); ``phi(load)`` must grow with
+    the load.  The first load is ``load``; the next ones come from :func:`next_load` (the
+    power law through the nearest trials, growing by at most ``factor`` before the first
+    press above the band), always pressed from the state of the last load below.
+    ``known``: (load, phi) of ``start`` if it is a rest below the band (the fast stage's).
+    ValueError after ``max_trials``."""
     trials: list[tuple[float, float]] = []
-    below_load, below_state, above = 0.0, start, math.inf
+    below, above, below_state = ([known] if known else []), None, start
     for _ in range(max_trials):
         got, state = press(load, below_state)
         trials.append((load, got))
         if abs(got - phi) <= tol:
             return LoadSearch(load, got, state, trials)
         if got < phi:
-            below_load, below_state = load, state
-        else:
-            above = load
-        if math.isinf(above):
-            load *= factor
-        else:
-            load = math.sqrt(below_load * above) if below_load > 0 else above / factor
+            below.append((load, got))
+            below_state = state
+        elif above is None or load < above[0]:
+            above = (load, got)
+        load = next_load(below, above, phi, factor)
     raise ValueError(f"formation.max_trials: no load of {max_trials} trials pressed the sheet to "
                      f"phi = {phi} +/- {tol}; trials (load, phi): "
                      + ", ".join(f"({m:.4g}, {p:.4g})" for m, p in trials))
@@ -277,8 +305,12 @@ class Former:
                 Wall("zhi", z_piston, c, fr.wall_friction, load, piston_drag(self.scene, load), iw).command("piston")]
 
     def press(self, load: float, state: Rest | None) -> tuple[float, Rest]:
-        """Press from ``state`` (None: the placement) under ``load`` until the piston rests."""
-        rest = self._press(load, state, None)
+        """Press from ``state`` (None: the placement) under ``load`` until the piston rests,
+        or until it passes the band's top (``phi + phi_tol``): under a constant load the
+        piston only sinks further, so that press is above the band whatever its rest, and
+        the time to rest is saved."""
+        sh = self.scene.sheet
+        rest = self._press(load, state, None, self.scene.z_of(sh.phi + sh.phi_tol))
         return rest.phi, rest
 
     def fast_stage(self) -> Rest | None:
@@ -305,17 +337,18 @@ class Former:
                           + [CONTACT_ROWS, PRESS_THERMO, "thermo_modify norm no", f"timestep {dt!r}"])
         return lmp
 
-    def _press(self, load: float, state: Rest | None, down_to: float | None) -> Rest:
-        """A press until the piston rests or, with ``down_to``, reaches that height, in
-        :class:`Spans` of ``check_steps``."""
+    def _press(self, load: float, state: Rest | None, down_to: float | None, below: float | None = None) -> Rest:
+        """A press until the piston rests or, with ``down_to``, reaches that height, or,
+        with ``below``, passes below that height, in :class:`Spans` of ``check_steps``."""
         sc, fr = self.scene, self.scene.formation
         self.trial += 1
         z0 = sc.height if state is None else state.z_piston
         t = 0.0 if state is None else state.time
         free_fall = load / piston_drag(sc, load)
-        samples, rested, reached = [], False, False
+        samples, rested, reached, over = [], False, False, False
         lo_s, lo_p = (math.inf, math.inf) if state is None else (state.min_gap_screen, state.min_gap_piston)
         end = t + press_steps(sc) * fr.dt
+        wall = time.perf_counter()
         start = None if state is None else state.restart
         spans = Spans(self._open(start, z0, load, fr.dt), fr.dt, lambda r, dt: self._open(r, z0, load, dt),
                       f"{self.files.name}.formation-{self.trial}", self.comm, self.halvings, start)
@@ -332,11 +365,12 @@ class Former:
                     rested = True
                     break
                 reached = down_to is not None and zp <= down_to
-                if reached:
+                over = below is not None and zp < below
+                if reached or over:
                     break
                 spans.keep()
             # a press that did not rest has no phi of its own: the search needs rest states
-            check(rested or reached, "formation.max_time",
+            check(rested or reached or over, "formation.max_time",
                   f"the piston did not rest within {fr.max_time} under load {load} "
                   f"(speed {vp:.3g} at z = {zp:.4g}, {t:.4g} so far; the pile drains at load / sum of the "
                   "segments' drag): raise max_time or load; earlier presses (load, phi): "
@@ -347,8 +381,10 @@ class Former:
                         np.array(samples), seg)
         finally:
             spans.close()
-        self.log.append(dict(load=load, phi=rest.phi, rested=rested, time=t, z_piston=zp, restart=restart,
-                             start=None if state is None else state.restart, fast=down_to is not None))
+        self.log.append(dict(load=load, phi=rest.phi, rested=rested, over=over, time=t, z_piston=zp,
+                             restart=restart, start=None if state is None else state.restart,
+                             fast=down_to is not None, wall_seconds=time.perf_counter() - wall, steps=int(sum(round(fr.check_steps * fr.dt / d)
+                                                                     for d in rest.samples[:, 5]))))
         return rest
 
 

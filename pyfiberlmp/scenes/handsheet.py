@@ -392,7 +392,10 @@ def run(scene: HandsheetScene, request: Request) -> dict:
         deck = build(scene, files, comm)
         former = Former(scene, files, deck, comm)
         fr, sh = scene.formation, scene.sheet
-        search = choose_load(former.press, former.fast_stage(), sh.phi, sh.phi_tol, fr.load, fr.factor, fr.max_trials)
+        fast = former.fast_stage()
+        # a fast stage that came to rest short of its height is the search's first rest below
+        search = choose_load(former.press, fast, sh.phi, sh.phi_tol, fr.load, fr.factor, fr.max_trials,
+                             known=(fr.fast_load, fast.phi) if fast is not None and fast.rested else None)
         rest: Rest = search.state
         t1 = time.perf_counter()
         pull = elongate(scene, files, deck, rest, comm, former.halvings)

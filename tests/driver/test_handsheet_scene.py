@@ -119,8 +119,8 @@ def test_impossible_target_fails_before_anything_runs(tmp_path):
 
 def test_load_search_converges_on_a_monotone_model():
     """phi(M) = 0.1 M / (1 + M) reaches 0.05 +/- 1e-4 at M = 1: the schedule grows the
-    load from 0.01 by 3 until it overshoots, then bisects; every press starts from the
-    state of the last load below the band."""
+    load from 0.01 by at most 3 a trial until it overshoots, then interpolates inside the
+    bracket; every press starts from the state of the last load below the band."""
     calls = []
 
     def press(load, state):
@@ -130,16 +130,71 @@ def test_load_search_converges_on_a_monotone_model():
     r = choose_load(press, None, 0.05, 1e-4, 0.01, 3.0, 40)
     assert abs(r.phi - 0.05) <= 1e-4 and r.load == pytest.approx(1.0, rel=5e-3)
     loads = [m for m, _ in r.trials]
-    assert loads[:5] == pytest.approx([0.01, 0.03, 0.09, 0.27, 0.81])
+    upto = next((k + 1 for k, (_, p) in enumerate(r.trials) if p > 0.05), len(loads))
+    growth = np.diff(loads[:upto]) / np.array(loads[:upto - 1])
+    assert loads[:2] == pytest.approx([0.01, 0.03]) and np.all((growth > 0) & (growth <= 2 + 1e-12))
     for k, (_, start) in enumerate(calls):
         below = [m for m, p in r.trials[:k] if p < 0.05]
         assert start == (below[-1] if below else None)
+    assert len(r.trials) <= 9
+
+
+def test_load_search_on_a_power_law_needs_one_trial_past_two_rests():
+    """A network whose pressure goes as phi^3 (van Wyk) rests at phi = 0.03 (M / 16)^(1/3):
+    from the fast stage's rest (16, 0.03) and one trial at 32 the power law through both
+    gives the target's load 16 (0.05 / 0.03)^3 = 74.07 exactly; bracketed, it interpolates
+    to the same load."""
+    law = lambda m, state: (0.03 * (m / 16) ** (1 / 3), m)     # noqa: E731
+    r = choose_load(law, "fast", 0.05, 1e-9, 32.0, 3.0, 3, known=(16.0, 0.03))
+    assert [m for m, _ in r.trials] == pytest.approx([32.0, 16 * (5 / 3) ** 3], rel=1e-12)
+    assert r.phi == pytest.approx(0.05, rel=1e-12)
+    # capped at the factor: 32 -> 64 -> the law's load
+    r = choose_load(law, "fast", 0.05, 1e-9, 32.0, 2.0, 3, known=(16.0, 0.03))
+    assert [m for m, _ in r.trials] == pytest.approx([32.0, 64.0, 16 * (5 / 3) ** 3], rel=1e-12)
+    # from above: 120 overshoots, 40 is below, then the line between them
+    r = choose_load(law, None, 0.05, 1e-9, 120.0, 3.0, 3)
+    assert [m for m, _ in r.trials] == pytest.approx([120.0, 40.0, 16 * (5 / 3) ** 3], rel=1e-12)
+    # a bracket's ends are kept off: 200 and 200 / 3 (its 10% in log M at 74.41, the law's 74.07)
+    r = choose_load(law, None, 0.05, 0.001, 200.0, 3.0, 3)
+    assert [m for m, _ in r.trials] == pytest.approx([200.0, 200 / 3, 200 / 3 * 3**0.1], rel=1e-12)
 
 
 def test_load_search_reports_a_target_between_a_jump():
     """A pile that collapses from phi 0.04 to 0.09 at M = 2 has no load for 0.05 +/- 0.005."""
     with pytest.raises(ValueError, match="formation.max_trials"):
         choose_load(lambda m, s: (0.04 if m < 2 else 0.09, s), None, 0.05, 0.005, 1.0, 2.0, 8)
+
+
+def test_a_press_past_the_band_stops_there_and_the_search_comes_back(tmp_path):
+    """The tiny sheet rests at phi 0.072 under load 2 and 0.094 under 4: a search from
+    load 8 stops each press above the band at the first check past the band's top height
+    (not at rest), and presses 8 / 2 and then 2 from the fast stage's state, where the
+    piston rests in the band with its load carried by the screen (within 1%)."""
+    import contextlib
+    from pyfiberlmp.handsheet import Former, build
+    from pyfiberlmp.results import RunFiles
+    scene = parse_scene(tiny(formation__fast_load=4.0, formation__fast_until=0.7, formation__load=8.0))
+    rests = []
+
+    def press(load, state):
+        phi, rest = former.press(load, state)
+        rests.append(rest)
+        return phi, rest
+
+    with contextlib.chdir(tmp_path):
+        files = RunFiles(Path(), "t")
+        former = Former(scene, files, build(scene, files))
+        fast = former.fast_stage()
+        search = choose_load(press, fast, 0.068, 0.005, 8.0, 2.0, 4)
+    top = scene.z_of(0.073)
+    assert [m for m, _ in search.trials] == [8.0, 4.0, 2.0]
+    for rest, entry in zip(rests[:2], former.log[1:3]):
+        assert entry["over"] and not rest.rested and rest.phi > 0.073 and entry["start"] == fast.restart
+        assert rest.samples[-1, 1] < top <= rest.samples[-2, 1]
+    final = search.state
+    assert final.rested and not former.log[-1]["over"] and abs(final.phi - 0.068) <= 0.005
+    assert final.samples[-1, 3] == pytest.approx(2.0, rel=0.01)     # the screen carries the load
+    assert final.min_gap_screen > 0 and final.min_gap_piston > 0
 
 
 def test_tiny_sheet_forms_and_is_pulled(tmp_path):
