@@ -1,6 +1,6 @@
 """The handsheet machinery (the ``handsheet`` kind, :mod:`pyfiberlmp.scenes.handsheet`):
 the fibers placed in the cell, pressed under a load found by the load schedule with
-bisection, the cell cut and gripped, and the sheet pulled.  Units and tables are the
+interpolation, the cell cut and gripped, and the sheet pulled.  Units and tables are the
 scene's (:class:`pyfiberlmp.scenes.handsheet.HandsheetScene`).
 
 **Formation.** ``n_fibers`` fibers (from the target ``phi`` and ``thickness``) are
@@ -13,12 +13,15 @@ segments' drag)``, so a light load takes long to bring the fibers down from the 
 the cell.  An optional **fast stage** (``formation.fast_load``) therefore presses first
 under a heavier load, from the placement until the sheet under the piston reaches
 ``fast_until x phi`` (still looser than the target); every trial of the search continues
-from that state.  The load ``M`` is chosen by a **load schedule with bisection**: press
-under ``M = load, load * factor, ...`` until the piston rests, each trial continuing from
-the rest state of the last trial that stayed below the target band (first from the fast
-stage's state); once a trial overshoots, the load is bisected (geometric mean) between
-the last load below and the first above, again from the rest state below.  ``phi`` of a rest
-state is the fibers' volume (``pi b^2 L`` each) over the cell below the piston,
+from that state.  The load ``M`` is chosen by a **load schedule with interpolation**: each
+trial presses from the rest state of the last trial that stayed below the target band
+(first from the fast stage's state) until the piston rests, or until it sinks past the
+band's top height (then it is above the band whatever its rest).  The first load is
+``load``; the next follows the power law of a network's compression (``log M`` linear in
+``log phi``) through the two nearest trials: extrapolated from the rests below (the fast
+stage's rest counts), growing by at most ``factor``, or, once a trial overshot,
+interpolated between the last load below and the lightest above (:func:`next_load`).
+``phi`` of a rest state is the fibers' volume (``pi b^2 L`` each) over the cell below the piston,
 ``zeta^2 L^2 z_piston``.  Every state is a LAMMPS restart file, so the search and the
 stages hand over exact states.
 
@@ -150,7 +153,7 @@ def next_load(below: list[tuple[float, float]], above: tuple[float, float] | Non
 
 def choose_load(press, start, phi: float, tol: float, load: float, factor: float, max_trials: int,
                 known: tuple[float, float] | None = None) -> LoadSearch:
-    """The load schedule with bisection (see the module docstring).
+    """The load schedule with interpolation (see the module docstring).
 
     ``press(load, state) -> (phi, state)`` presses from ``state`` under ``load`` until
     rest (or, above the band, until it is sure to end there); ``phi(load)`` must grow with

@@ -127,9 +127,10 @@ class SheetSpec:
 @dataclass(frozen=True)
 class FormationSpec:
     """``[formation]``: time step ``dt``; the load schedule: first ``load`` (eta0 (u_p/b)
-    L^2), growth ``factor``, at most ``max_trials`` presses; a press ends when the
+    L^2), growth at most ``factor`` a trial, at most ``max_trials`` presses; a press ends when the
     piston speed is below ``rest`` x its free-fall speed ``load / drag`` (checked every
-    ``check_steps``) or after ``max_time`` (b / u_p); ``wall_friction``: screen and
+    ``check_steps``), when it passes the band's top height (``phi + phi_tol``), or after
+    ``max_time`` (b / u_p, an error); ``wall_friction``: screen and
     piston have the friction of ``[contacts]``.  The piston drag is
     ``dt a load / piston_step`` (fix fiber/wall's stability limit is ``piston_step <
     1``), so the piston falls freely at ``piston_step / (dt a)``: per step
