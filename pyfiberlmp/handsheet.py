@@ -52,7 +52,7 @@ from . import lammps_instance
 from .datafile import Box, write_data
 from .deck import Deck, Dynamics
 from .fibers import joint_table, quat_axes
-from .placement import place
+from .placement import place, segment_gaps
 from .results import DUMP_COLUMNS, RunFiles
 from .system import CONTACT_ROWS, local_by_id
 from .tables import check
@@ -458,23 +458,24 @@ def cut_cell(lmp, width: float, planes: tuple[float, float], comm=None) -> tuple
 
 
 def grip_clashes(cut_x: np.ndarray, seg: dict, planes: tuple[float, float], width: float) -> int:
-    """Pairs of segments of different fibers whose gripped points (where they cross a
-    grip plane, at x ``cut_x`` after the cut) are closer than the sum of their radii:
-    the grips would hold them in overlap for the whole pull, and the contact between
-    them can only grow as the fibers turn about those points.  y is periodic (``width``)."""
+    """Pairs of segments of different fibers gripped at one plane (at x ``cut_x`` after
+    the cut) that overlap: the grips pin both, so neither can move off the other, and
+    as the fibers turn about their gripped points during the pull the overlap only grows
+    (the study-size sheet pressed under load 64 had 5 to 27 such pairs a plane, up to 0.6
+    radii deep, and the pull crushed one to 1.4 radii).  This holds every pair whose
+    gripped points are closer than the sum of their radii.  y is periodic (``width``)."""
     p = quat_axes(seg["quat"])
     reach = seg["d_hl"] * np.abs(p[:, 0])
+    centre = np.column_stack([cut_x, seg["x"][:, 1], seg["x"][:, 2]])
     out = 0
     for plane in planes:
         on = np.nonzero((cut_x - reach < plane) & (plane < cut_x + reach))[0]
-        s = (plane - cut_x[on]) / p[on, 0]
-        y = seg["x"][on, 1] + s * p[on, 1]
-        z = seg["x"][on, 2] + s * p[on, 2]
-        dy = y[:, None] - y[None, :]
-        dy -= width * np.round(dy / width)
-        near = np.hypot(dy, z[:, None] - z[None, :]) < seg["radius"][on][:, None] + seg["radius"][on][None, :]
-        other = seg["molecule"][on][:, None] != seg["molecule"][on][None, :]
-        out += int(np.triu(near & other, 1).sum())
+        i, j = (on[k] for k in np.triu_indices(len(on), 1))
+        r = centre[i] - centre[j]
+        r[:, 1] -= width * np.round(r[:, 1] / width)
+        gap = segment_gaps(r, p[i], seg["d_hl"][i], seg["radius"][i], np.zeros(3), p[j], seg["d_hl"][j],
+                           seg["radius"][j])
+        out += int(np.sum((gap < 0) & (seg["molecule"][i] != seg["molecule"][j])))
     return out
 
 

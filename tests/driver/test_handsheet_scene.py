@@ -330,9 +330,12 @@ def test_spans_halve_the_step_on_an_opened_joint_and_double_it_back():
         on_ranks.run(5)
 
 
-def test_grip_clashes_counts_gripped_points_closer_than_two_radii():
+def test_grip_clashes_counts_gripped_segments_that_overlap():
     """Two fibers crossing the plane x = 0.5 at points 1.5 b apart in z clash; 2.5 b apart
-    they do not; segments of one fiber never clash, nor points apart across periodic y."""
+    they do not; segments of one fiber never clash, points 1.5 b apart across periodic y
+    do; two segments gripped 0.12 apart in y that cross above each other 1.5 b apart
+    in z clash (their overlap is off the plane), 2.5 b apart they do not."""
+    from pyfiberlmp.fibers import quat_axes
     from pyfiberlmp.handsheet import grip_clashes
     b, w = 0.01, 2.0
     rot = [0.5 ** 0.5, 0.0, 0.5 ** 0.5, 0.0]        # e_z turned onto e_x: axis along x
@@ -348,6 +351,17 @@ def test_grip_clashes_counts_gripped_points_closer_than_two_radii():
     assert grip_clashes(cut(same), same, (0.5, 1.5), w) == 0
     wrapped = seg(0.0, 2, y_second=w - 1.5 * b)    # 1.5 b apart through the periodic y
     assert grip_clashes(cut(wrapped), wrapped, (0.5, 1.5), w) == 1
+    # axes along x +- y at 45 degrees, centres 0.06 apart in y about the plane: they cross
+    # at x = 0.56, off the plane, where the gap is their distance in z less 2 b
+    turn = lambda a: [math.cos(a / 2) * 0.5 ** 0.5, -math.sin(a / 2) * 0.5 ** 0.5,    # noqa: E731
+                      math.cos(a / 2) * 0.5 ** 0.5, math.sin(a / 2) * 0.5 ** 0.5]
+    for dz, clash in ((1.5 * b, 1), (2.5 * b, 0)):
+        crossing = dict(x=np.array([[0.53, -0.03, 0.1], [0.53, 0.03, 0.1 + dz]]),
+                        quat=np.array([turn(math.pi / 4), turn(-math.pi / 4)]), d_hl=np.array([0.1, 0.1]),
+                        radius=np.array([b, b]), molecule=np.array([1, 2]))
+        p = quat_axes(crossing["quat"])
+        assert np.allclose(p, [[0.5**0.5, 0.5**0.5, 0], [0.5**0.5, -0.5**0.5, 0]])
+        assert grip_clashes(cut(crossing), crossing, (0.5, 1.5), w) == clash
 
 
 def test_a_press_continued_from_its_kept_state_is_the_same_press(tmp_path):
