@@ -61,7 +61,7 @@ def run(outdir: Path, quick: bool = False) -> dict:
         t0 = time.perf_counter()
         try:
             big = run_scene(parse_scene(tomllib.loads(SHEET.read_text())), out / "sheet")
-        except Exception as e:    # the press's explicit contacts may still give out: say where
+        except Exception as e:    # the pressed sheet may still give out (a joint or a grip): say where
             big = None
             lines += ["", f"Study-size sheet `benchmarks/handsheet_sheet.toml` failed after "
                       f"{time.perf_counter() - t0:.0f} s: {str(e).splitlines()[0]}"]
