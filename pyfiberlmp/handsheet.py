@@ -384,10 +384,11 @@ class Former:
                         np.array(samples), seg)
         finally:
             spans.close()
+        # each block is check_steps of fr.dt in time, at the step it ran with
+        steps = int(sum(round(fr.check_steps * fr.dt / d) for d in rest.samples[:, 5]))
         self.log.append(dict(load=load, phi=rest.phi, rested=rested, over=over, time=t, z_piston=zp,
                              restart=restart, start=None if state is None else state.restart,
-                             fast=down_to is not None, wall_seconds=time.perf_counter() - wall, steps=int(sum(round(fr.check_steps * fr.dt / d)
-                                                                     for d in rest.samples[:, 5]))))
+                             fast=down_to is not None, wall_seconds=time.perf_counter() - wall, steps=steps))
         return rest
 
 

@@ -191,6 +191,7 @@ def test_a_press_past_the_band_stops_there_and_the_search_comes_back(tmp_path):
     for rest, entry in zip(rests[:2], former.log[1:3]):
         assert entry["over"] and not rest.rested and rest.phi > 0.073 and entry["start"] == fast.restart
         assert rest.samples[-1, 1] < top <= rest.samples[-2, 1]
+        assert entry["steps"] == round((rest.time - fast.time) / scene.formation.dt)    # no halving here
     final = search.state
     assert final.rested and not former.log[-1]["over"] and abs(final.phi - 0.068) <= 0.005
     assert final.samples[-1, 3] == pytest.approx(2.0, rel=0.01)     # the screen carries the load
