@@ -6,7 +6,8 @@ from both paths (issue: dense frictional suspensions at large time steps).
 
 Each case is ``inputs/floc_helix.toml`` with one change (nL^3 = 40, S_eff = 1 or 10),
 run with ``SEEDS`` independent placements by each path: explicit contacts at
-``DT_EXPLICIT`` strain per step, where the explicit path is stable over the window, and
+``DT_EXPLICIT`` strain per step (halved where a joint opens, so that the explicit path
+is stable over the window), and
 implicit contacts at ``DT_IMPLICIT``, ten times the scene's explicit step.  Over the
 strain window ``[WINDOW[0], WINDOW[1]]`` every run gives its mean ``eta_sp``, ``N1``,
 contacts per fiber and largest-cluster fraction (``pyfiberlmp analyze``'s values); the
@@ -43,6 +44,7 @@ CASES = {
 }
 SEEDS = (1, 2, 3)
 DT_EXPLICIT = 1.0e-4     # half the scene's step: the explicit path holds over the window
+HALVINGS = 2             # ... or at a quarter or an eighth of it (nL^3 = 40 opens joints at 1e-4)
 DT_IMPLICIT = 2.0e-3     # ten times the scene's step
 WINDOW = (1.0, 5.0)      # strain
 QUANTITIES = {"eta_sp": "eta_sp", "N1": "N1 / (eta0 gammadot)", "contacts_per_fiber": "contacts per fiber",
@@ -69,18 +71,26 @@ def _merged(*tables: dict) -> dict:
 
 
 def one_run(case: str, path: str, seed: int, overrides: dict, window: tuple[float, float], work: Path) -> dict:
-    """One seed of one case by one path: its window means and wall time, or the error it stopped with."""
-    scene = load_scene(SCENE, _merged(CASES[case], overrides, {"suspension": {"seed": seed}}))
+    """One seed of one case by one path: its window means, step and wall time, or the error it
+    stopped with.  An explicit run stopped by an opened joint is run again at half the step,
+    ``HALVINGS`` times at most: the comparison wants the explicit path where it is stable."""
     folder = work / f"{case}-{path}-seed{seed}"
+    dt = overrides["run"]["dt"]
     t0 = time.perf_counter()
-    try:
-        run_scene(scene, folder, scene_text=SCENE.read_text(), quiet=True, overwrite=True)
-    except (RuntimeError, ValueError) as e:
-        return {"case": case, "path": path, "seed": seed, "error": str(e).splitlines()[0],
-                "wall_s": time.perf_counter() - t0}
+    for attempt in range(HALVINGS + 1 if path == "explicit" else 1):
+        scene = load_scene(SCENE, _merged(CASES[case], overrides, {"suspension": {"seed": seed}, "run": {"dt": dt}}))
+        try:
+            run_scene(scene, folder, scene_text=SCENE.read_text(), quiet=True, overwrite=True)
+            break
+        except (RuntimeError, ValueError) as e:
+            error = str(e).splitlines()[0]
+            if "opened" not in error or attempt == HALVINGS or path != "explicit":
+                return {"case": case, "path": path, "seed": seed, "dt": dt, "error": error,
+                        "wall_s": time.perf_counter() - t0}
+            dt /= 2
     wall = time.perf_counter() - t0
     values = analyze_run(folder, pictures=False, steady_from=window[0]).values
-    return {"case": case, "path": path, "seed": seed, "wall_s": wall,
+    return {"case": case, "path": path, "seed": seed, "dt": dt, "wall_s": wall,
             **{q: float(values[q][0]) for q in QUANTITIES}}
 
 
@@ -139,8 +149,9 @@ def _markdown(runs: list[dict], rows: list[dict], window: tuple[float, float], q
         return f"{d['mean']:.4g} +/- {d['half_width']:.2g} (n {d['n']})"
 
     lines = [f"`inputs/floc_helix.toml` and variants{' (--quick: box 1.25 L)' if quick else ''}, seeds "
-             f"{', '.join(map(str, SEEDS))}; explicit contacts at {DT_EXPLICIT:g}, implicit at {DT_IMPLICIT:g} "
-             f"strain per step (tol 1e-4); means over strain {window[0]:g}-{window[1]:g}. Intervals: Student-t "
+             f"{', '.join(map(str, SEEDS))}; explicit contacts at {DT_EXPLICIT:g} (halved where a joint opens: "
+             f"the table of runs gives each run's step), implicit at {DT_IMPLICIT:g} strain per step (tol 1e-4); "
+             f"means over strain {window[0]:g}-{window[1]:g}. Intervals: Student-t "
              "95% over seeds; the paths agree when the Welch 95% interval of the difference holds zero.", "",
              "| case | quantity | explicit | implicit | difference | Welch half-width | agree | paired difference |",
              "|---|---|---|---|---|---|---|---|"]
@@ -148,8 +159,9 @@ def _markdown(runs: list[dict], rows: list[dict], window: tuple[float, float], q
         diff = (f"{r['difference']:.3g} | {r['half_width']:.3g} | {'yes' if r['agree'] else 'NO'} | {iv(r['paired'])}"
                 if "agree" in r else "- | - | too few runs | -")
         lines.append(f"| {r['case']} | {r['quantity']} | {iv(r['explicit'])} | {iv(r['implicit'])} | {diff} |")
-    lines += ["", "| case | path | seed | wall s | stopped |", "|---|---|---|---|---|"]
-    lines += [f"| {r['case']} | {r['path']} | {r['seed']} | {r['wall_s']:.0f} | {r.get('error', '-')} |" for r in runs]
+    lines += ["", "| case | path | seed | dt | wall s | stopped |", "|---|---|---|---|---|---|"]
+    lines += [f"| {r['case']} | {r['path']} | {r['seed']} | {r['dt']:g} | {r['wall_s']:.0f} | {r.get('error', '-')} |"
+              for r in runs]
     return "\n".join(lines)
 
 
@@ -158,12 +170,22 @@ def run(outdir: Path, quick: bool = False, cases: list[str] | None = None) -> di
     outdir.mkdir(parents=True, exist_ok=True)
     window = QUICK_WINDOW if quick else WINDOW
     base = QUICK if quick else {}
+    # each run's record is kept in OUT/runs: a benchmark stopped part way continues where it was
+    kept = outdir / "runs"
+    kept.mkdir(exist_ok=True)
+    settings = {"window": list(window), "quick": quick, "dt_explicit": DT_EXPLICIT, "dt_implicit": DT_IMPLICIT}
     runs = []
     with tempfile.TemporaryDirectory() as tmp:
         for case in cases or list(CASES):
             for path, overrides in paths(window).items():
                 for seed in SEEDS:
-                    runs.append(one_run(case, path, seed, _merged(base, overrides), window, Path(tmp)))
+                    record = kept / f"{case}-{path}-seed{seed}.json"
+                    old = json.loads(record.read_text()) if record.exists() else None
+                    if old is not None and old["settings"] == settings:
+                        runs.append(old["run"])
+                    else:
+                        runs.append(one_run(case, path, seed, _merged(base, overrides), window, Path(tmp)))
+                        record.write_text(json.dumps({"settings": settings, "run": runs[-1]}))
                     print(f"[floc_agreement] {json.dumps(runs[-1])}", flush=True)
     rows = compare(runs)
     figure = outdir / "floc_agreement.png"
