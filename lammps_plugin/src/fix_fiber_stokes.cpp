@@ -957,6 +957,7 @@ void FixFiberStokes::solve_contacts_implicit()
   slip_ratio.assign(start_links.size(), 1.0);
   // the pass after which the step is the linearly implicit one (Newton gave up)
   int linear_pass = -1, passes = 0;
+  int krylov_failed = KRYLOV_CONVERGED;    // the last Newton pass's linear solve
   double rr_last = 0.0;    // the nonlinear residual of the pass before
   for (int pass = 0;; pass++) {
     passes = pass;
@@ -978,7 +979,7 @@ void FixFiberStokes::solve_contacts_implicit()
     // a step still closing in on tol at the end of the passes gets the few it needs (the
     // residual halves a pass from within 100 tol: at most 7 more); on floc_helix at 10x
     // its step 4 of the first 5 fallbacks (29000 steps) were 2-20 tol off, at 0.15-0.32 a pass
-    if (linear_pass < 0 && pass >= cg_maxpass && !closing) {
+    if (linear_pass < 0 && (krylov_failed != KRYLOV_CONVERGED || (pass >= cg_maxpass && !closing))) {
       // Newton on the contact laws did not settle (it can cycle in a loaded network):
       // the step falls back to the linearly implicit one, every normal law linearized
       // at the start of the step as the pair left it and every frictional contact
@@ -990,10 +991,16 @@ void FixFiberStokes::solve_contacts_implicit()
       // Painleve case, common at mu_k 20) I + dt M K is singular near dt a F_N
       // (mu_k |m_tn| - m_nn) = 1: the velocities of such a step opened a joint
       if (comm->me == 0)
-        error->warning(FLERR, "fix fiber/stokes: implicit contacts: Newton iterations did not converge in "
-                       "{} passes at step {} (residual {:.3g} of the velocity scale); the step is linearly "
-                       "implicit (normal laws linearized at its start, frictional contacts stuck)", pass,
-                       update->ntimestep, cg_tol * std::sqrt(rr / target));
+        error->warning(FLERR, "fix fiber/stokes: implicit contacts: {} at step {}; the step is linearly "
+                       "implicit (normal laws linearized at its start, frictional contacts stuck)",
+                       krylov_failed == KRYLOV_CONVERGED
+                           ? fmt::format("Newton iterations did not converge in {} passes (residual {:.3g} of "
+                                         "the velocity scale)", pass, cg_tol * std::sqrt(rr / target))
+                           : fmt::format("the linear solve of Newton pass {} {}", pass - 1,
+                                         krylov_failed == KRYLOV_MAXITER
+                                             ? fmt::format("did not converge in {} iterations", cg_maxiter)
+                                             : std::string("broke down")),
+                       update->ntimestep);
       cg_fallbacks++;
       cpair->links = start_links;
       for (auto &lk : cpair->links) lk.mu = 0.0;
@@ -1006,7 +1013,19 @@ void FixFiberStokes::solve_contacts_implicit()
     // inexact Newton: each pass reduces its own residual by NEWTON_REDUCTION (or to tol / 10)
     const double inner = linear_pass >= 0 ? 0.01 * target
                                           : std::max(0.01 * target, NEWTON_REDUCTION * NEWTON_REDUCTION * rr);
-    bicgstab(rr, inner, target);
+    const int krylov = bicgstab(rr, inner);
+    if (krylov != KRYLOV_CONVERGED) {
+      if (linear_pass >= 0)
+        error->all(FLERR, "fix fiber/stokes: implicit contacts: {} at step {} in the stuck fallback (residual "
+                   "{:.3g} of the velocity scale); reduce the time step or raise maxiter",
+                   krylov == KRYLOV_MAXITER ? fmt::format("BiCGStab did not converge in {} iterations", cg_maxiter)
+                                            : std::string("BiCGStab broke down"),
+                   update->ntimestep, cg_tol * std::sqrt(rr / target));
+      // a Newton pass whose linear solve fails (the sliding laws can make I + dt M K
+      // near singular, the Painleve case below) is a failed Newton step: fall back
+      krylov_failed = krylov;
+      continue;
+    }
     comm_vec(x, false);
     if (linear_pass < 0) relinearize(x, jam, NEWTON_TOL * fscale);
   }
@@ -1071,11 +1090,12 @@ void FixFiberStokes::solve_contacts_implicit()
 }
 
 /* BiCGStab for the correction of x (kry[0]) from the residual r = b - A x
-   (kry[1], |r|^2 = rr) until |r|^2 <= inner (target: the tolerance's scale,
-   for the message).  The reductions are fused into the vector passes: r.r
+   (kry[1], |r|^2 = rr) until |r|^2 <= inner: KRYLOV_CONVERGED, or
+   KRYLOV_MAXITER after maxiter iterations, or KRYLOV_BREAKDOWN (a
+   non-finite residual or a vanished omega).  The reductions are fused into the vector passes: r.r
    with the next iteration's rh.r, rh.v and t.s, t.t into the products' last
    pass, three allreduces an iteration. */
-void FixFiberStokes::bicgstab(double rr, double inner, double target)
+int FixFiberStokes::bicgstab(double rr, double inner)
 {
   const int nlocal = atom->nlocal;
   double **x = kry[0], **r = kry[1], **rh = kry[2], **p = kry[3], **v = kry[4], **s = kry[5], **t = kry[6];
@@ -1083,10 +1103,7 @@ void FixFiberStokes::bicgstab(double rr, double inner, double target)
   for (int i = 0; i < nlocal; i++)
     for (int k = 0; k < 6; k++) rh[i][k] = r[i][k], p[i][k] = v[i][k] = 0.0;
   for (int it = 0; rr > inner; it++) {
-    if (it == cg_maxiter)
-      error->all(FLERR, "fix fiber/stokes: implicit contacts did not converge in {} iterations at step {} "
-                 "(residual {:.3g} of the velocity scale); reduce the time step or raise maxiter",
-                 cg_maxiter, update->ntimestep, cg_tol * std::sqrt(rr / target));
+    if (it == cg_maxiter) return KRYLOV_MAXITER;
     cg_iterations++;
     const double beta = (rhr / rho) * (alpha / omega);
     rho = rhr;
@@ -1111,9 +1128,10 @@ void FixFiberStokes::bicgstab(double rr, double inner, double target)
       }
     MPI_Allreduce(loc, d, 2, MPI_DOUBLE, MPI_SUM, world);
     rr = d[0], rhr = d[1];
-    if (!std::isfinite(rr) || (omega == 0.0 && rr > inner))
-      error->all(FLERR, "fix fiber/stokes: implicit contacts: BiCGStab broke down at step {}", update->ntimestep);
+    // the sums are over all ranks: every rank returns the same
+    if (!std::isfinite(rr) || (omega == 0.0 && rr > inner)) return KRYLOV_BREAKDOWN;
   }
+  return KRYLOV_CONVERGED;
 }
 
 /* out = A in = in + dt M K in (in known on owned atoms), and d[m] = out . with[m]
@@ -1263,7 +1281,10 @@ void FixFiberStokes::apply_mobility(double **r, double **out)
         for (int c = 0; c < 6; c++) gout[6 * fw.idx[k] + c] = 0.0;
       continue;
     }
-    if (!fw.step.chain.apply_linear(fw.step.assembled(fw.seg.data(), order), loads, loads + 3 * N, resp))
+    // non-finite loads come from a Krylov iterate that broke down: their response goes on
+    // to the solver's sums, where every rank sees the breakdown; finite loads must answer
+    if (!fw.step.chain.apply_linear(fw.step.assembled(fw.seg.data(), order), loads, loads + 3 * N, resp) &&
+        std::all_of(loads, loads + 6 * N, [](double q) { return std::isfinite(q); }))
       error->one(FLERR, "fix fiber/stokes: implicit contacts: non-finite velocities of fiber {} at step {}",
                  fw.mol, update->ntimestep);
     for (int k = 0; k < N; k++)

@@ -157,7 +157,8 @@ class FixFiberStokes : public Fix {
   void link_contacts();
   void solve_contacts_implicit();
   void relinearize(double **x, bool jam, double ftol);
-  void bicgstab(double rr, double inner, double target);
+  enum { KRYLOV_CONVERGED, KRYLOV_MAXITER, KRYLOV_BREAKDOWN };
+  int bicgstab(double rr, double inner);
   void apply_A(double **in, double **out, double **const *with, int nd, double *d);
   void contact_stiffness(double **p, double **out, bool with_flow, double scale);
   void apply_mobility(double **r, double **out);

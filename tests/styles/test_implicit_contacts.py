@@ -183,6 +183,44 @@ def test_fallback_is_the_linearly_implicit_step_and_warns(tmp_path):
     assert log.read_text().count("Newton iterations did not converge in 1 passes") == nsteps + 1
 
 
+def stack_step(tmp_path: Path, n: int, keywords: str) -> tuple[np.ndarray, str]:
+    """Positions of the pressed stack after its first step at 20 explicit limits with
+    `keywords` added to the implicit contacts, and the log's warnings."""
+    dt = 20 * explicit_limit(1.0)
+    cmds = [c.replace("contacts implicit tol 1e-12", f"contacts implicit tol 1e-12 {keywords}")
+            for c in stack(tmp_path, n, 1.0, dt, True, pair_commands())]
+    import pyfiberlmp
+    log = tmp_path / f"stack_{keywords.replace(' ', '_')}.log"
+    lmp = pyfiberlmp.lammps_instance("-screen", "none", "-log", str(log))
+    try:
+        for c in cmds:
+            lmp.command(c)
+        lmp.command("run 0 post no")
+        lmp.command("run 1 pre no post no")
+        x = state(lmp)[0].copy()
+    finally:
+        lmp.close()
+    return x, "\n".join(line for line in log.read_text().splitlines() if line.startswith("WARNING"))
+
+
+def test_a_newton_pass_whose_linear_solve_fails_falls_back(tmp_path):
+    # six pressed segments at 20 explicit limits: with 2 Krylov iterations a pass, a late
+    # Newton pass of the first step cannot reach its residual; the step is then the
+    # linearly implicit one, as when the passes run out ('passes 1'), to the tolerance
+    x, warnings = stack_step(tmp_path, 6, "maxiter 2")
+    assert "the linear solve of Newton pass 9 did not converge in 2 iterations at step 0" in warnings
+    ref, ref_warnings = stack_step(tmp_path, 6, "passes 1")
+    assert "Newton iterations did not converge in 1 passes" in ref_warnings
+    # both solve the same linear system to tol 1e-12 of the velocity scale (the load's
+    # velocity 1 / zeta_perp), so they differ by at most a few tol of its dt
+    dt = 20 * explicit_limit(1.0)
+    scale = dt / segment_drag(ETA, L_B, B)["zt_perp"]
+    assert np.abs(x - ref).max() <= 10 * 1e-12 * scale
+    # a linear solve that fails in the fallback itself is an error naming the step
+    with pytest.raises(Exception, match="BiCGStab did not converge in 1 iterations at step 0 in the stuck fallback"):
+        stack_step(tmp_path, 3, "maxiter 1")
+
+
 def bent_fiber_sliding(tmp_path: Path, dt: float, on: bool, passes: int | None, T: float = 0.3,
                        every: int = 1) -> tuple[np.ndarray, np.ndarray, float]:
     """The bent fiber's first segment on a frozen one: positions of its two segments
