@@ -91,7 +91,7 @@ class BandedSystem {
       for (int t = 0; t < L; t++) xr[t] -= l[t] * xi;
     }
     // the next unknown is carried in a register: read back from the run's
-    // paired stores it would wait for them to reach the cache
+    // paired stores, it would wait for them to reach the cache
     double xn = x[n - 1];
     for (int j = n - 1; j >= 0; j--) {
       const double xj = xn * diag[j], *uj = &uc[static_cast<size_t>(j) * u];
@@ -132,8 +132,7 @@ class BandedSystem {
       // rows past the end are the zero rows after the matrix
       for (int t = 0; t < L; t++) lc[static_cast<size_t>(i) * L + t] = *row(i + 1 + t, i);
       diag[i] = 1.0 / *row(i, i);
-      // rows before the start are the zero rows before it; U's entries past
-      // the matrix's last column stay zero in the factorization
+      // rows before the start are the zero rows before it
       for (int t = 0; t < u; t++) uc[static_cast<size_t>(i) * u + t] = *row(i - u + t, i);
     }
     packed = true;
