@@ -354,15 +354,19 @@ def flip_scene(tmp_path: Path) -> list[str]:
 
 
 @pytest.mark.mpi
-def test_one_and_two_ranks_agree_through_box_flips(tmp_path):
+@pytest.mark.parametrize("passes", ["", " passes 1"])
+def test_one_and_two_ranks_agree_through_box_flips(tmp_path, passes):
+    # ' passes 1': every step with a contact is the stuck fallback, on both rank counts
     import pyfiberlmp  # noqa: F401  (LD_LIBRARY_PATH for the children)
-    cmds = flip_scene(tmp_path) + ["compute c all fiber/contacts/local",
-                                   "compute n all reduce sum c_c[4] inputs local", "run 40",
-                                   'print "$(c_n:%.17g) $(xy:%.17g)" file fn.txt']
+    cmds = [c.replace(IMPLICIT, IMPLICIT.replace(" order 1", passes + " order 1")) for c in flip_scene(tmp_path)]
+    cmds += ["compute c all fiber/contacts/local",
+             "compute n all reduce sum c_c[4] inputs local", "run 40",
+             'print "$(c_n:%.17g) $(xy:%.17g) $(f_dyn[7]:%.17g)" file fn.txt']
     out = run_ranks(tmp_path, cmds)
-    fn, xy = (float(v) for v in (tmp_path / "fn.txt").read_text().split())
+    fn, xy, fallbacks = (float(v) for v in (tmp_path / "fn.txt").read_text().split())
     # both pairs still touch after the flip
     assert xy < 0.0 and fn > 1.2
+    assert (fallbacks > 0) == bool(passes)
     assert np.allclose(out[1], out[2], rtol=1e-10, atol=1e-10)
 
 
