@@ -59,6 +59,8 @@ SCENE = Path(__file__).resolve().parents[1] / "inputs" / "floc_helix.toml"
 FRICTIONLESS = SCENE.with_name("floc_frictionless.toml")
 SECTIONS = ("Pair", "Bond", "Neigh", "Comm", "Modify", "Output", "Other")
 FULL_STRAIN = 1500.0
+# the flocculation scenes' explicit step (docs/model.md 5.4); they ship implicit contacts at 10x
+EXPLICIT_DT = 2e-4
 BIN = Path(sys.executable).parent
 # commands a restart file carries (atoms, box, styles, coefficients); fixes and comm settings it does not
 IN_RESTART = ("units", "atom_style", "boundary", "newton", "bond_style", "read_data", "bond_coeff",
@@ -68,8 +70,10 @@ IN_RESTART = ("units", "atom_style", "boundary", "newton", "bond_style", "read_d
 # ---------------------------------------------------------------- decks and logs
 
 def _scene_commands(folder: Path, path: Path = SCENE) -> tuple[list[str], object]:
-    """The scene's setup commands reading its data file written into `folder`, and the scene."""
-    scene = load_scene(path)
+    """The scene's setup commands on the explicit path at EXPLICIT_DT, reading its data file
+    written into `folder`, and the scene; the implicit runs append their keywords to fix
+    fiber/stokes (`_edit`)."""
+    scene = load_scene(path, {"contacts": {"scheme": None, "tol": None}, "run": {"dt": EXPLICIT_DT}})
     build = scene.build()
     data = folder / f"{path.stem}.data"
     write_data(data, build.fibers, build.box, n_bond_types=len(build.joint_types))

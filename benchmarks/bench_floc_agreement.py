@@ -43,9 +43,9 @@ CASES = {
     "S_eff_10": {"fibers": {"stiffness": 10.0}},
 }
 SEEDS = (1, 2, 3)
-DT_EXPLICIT = 1.0e-4     # half the scene's step: the explicit path holds over the window
+DT_EXPLICIT = 1.0e-4     # half the explicit step 2e-4: the explicit path holds over the window
 HALVINGS = 2             # ... or at a quarter or an eighth of it (nL^3 = 40 opens joints at 1e-4)
-DT_IMPLICIT = 2.0e-3     # ten times the scene's step
+DT_IMPLICIT = 2.0e-3     # the scenes' shipped step, 10x the explicit 2e-4
 WINDOW = (1.0, 5.0)      # strain
 QUANTITIES = {"eta_sp": "eta_sp", "N1": "N1 / (eta0 gammadot)", "contacts_per_fiber": "contacts per fiber",
               "largest_cluster_fraction": "largest cluster fraction"}
@@ -58,7 +58,7 @@ def paths(window: tuple[float, float]) -> dict[str, dict]:
     # whole multiples of both steps: 80 stress rows and 16 dump frames over the window
     every = DT_IMPLICIT * max(1, round((window[1] - window[0]) / 80 / DT_IMPLICIT))
     out = {"output_every": every, "dump_every": 5 * every, "checkpoint_every": 0.0, "strain": window[1]}
-    return {"explicit": {"contacts": {"scheme": "explicit"}, "run": {**out, "dt": DT_EXPLICIT}},
+    return {"explicit": {"contacts": {"scheme": "explicit", "tol": None}, "run": {**out, "dt": DT_EXPLICIT}},
             "implicit": {"contacts": {"scheme": "implicit", "tol": 1.0e-4}, "run": {**out, "dt": DT_IMPLICIT}}}
 
 

@@ -13,6 +13,8 @@ from pyfiberlmp.cli import main
 from pyfiberlmp.model import SegmentDrag
 from pyfiberlmp.scenes import load_scene
 
+from explicit_floc import EXPLICIT_DT, explicit_file, explicit_text
+
 INPUTS = Path(__file__).resolve().parents[2] / "inputs"
 
 
@@ -115,11 +117,10 @@ def test_check_rheology_prints_the_limits_of_every_point(capsys):
 
 
 def helix_with(tmp_path: Path, contacts: str = "", dt: float | None = None) -> Path:
-    """floc_helix.toml with lines added to [contacts] and its run.dt replaced (or removed)."""
-    text = (INPUTS / "floc_helix.toml").read_text().replace("[contacts]\n", f"[contacts]\n{contacts}")
-    old = "dt = 0.0002 "
-    assert text.count(old) == 1
-    text = text.replace(old, "" if dt is None else f"dt = {dt!r} ")
+    """floc_helix.toml on the explicit path with lines added to [contacts] and its run.dt
+    replaced (or removed)."""
+    text = explicit_text("floc_helix.toml").replace("[contacts]\n", f"[contacts]\n{contacts}")
+    text = text.replace(EXPLICIT_DT, "" if dt is None else f"dt = {dt!r} ")
     path = tmp_path / "s.toml"
     path.write_text(text)
     return path
@@ -146,6 +147,16 @@ def test_check_warns_beyond_the_implicit_accuracy_step_not_below(tmp_path, capsy
     assert "warning" not in out and f"dt 0.0025 <= {1 / 300:.4g}: accuracy" in out
 
 
+@pytest.mark.parametrize("name", ["floc_helix.toml", "floc_straight.toml", "floc_frictionless.toml",
+                                  "floc_flexible.toml"])
+def test_shipped_flocculation_scenes_are_implicit_within_the_accuracy_step(capsys, name):
+    """The flocculation scenes ship implicit contacts at dt 2e-3, 10x the explicit 2e-4 and
+    within the accuracy step 1/300 of their a = 1500/L, l_seg = L/5: no warning."""
+    out = check_lines(capsys, INPUTS / name)
+    assert f"dt 0.002 <= {1 / 300:.4g}: accuracy" in out and "warning" not in out
+    assert "750000 steps" in out
+
+
 def test_check_warns_beyond_the_explicit_monotone_step(tmp_path, capsys):
     """Explicit: dt 1e-3 is stable (below 2 b zt_perp / F0 and 10 zt_par / kt) but beyond
     the monotone relaxation zt_perp / (a F0) = 4.3e-4 and the spring's zt_par / kt: two
@@ -157,4 +168,4 @@ def test_check_warns_beyond_the_explicit_monotone_step(tmp_path, capsys):
                         "(dt a F0 / zt_perp <= 1)",
                         f"warning: dt 0.001 is beyond {d.zt_par / 1000:.4g}: the monotone friction spring "
                         "(dt kt / zt_par <= 1)"]
-    assert "warning" not in check_lines(capsys, INPUTS / "floc_helix.toml")
+    assert "warning" not in check_lines(capsys, explicit_file("floc_helix.toml", tmp_path))

@@ -12,14 +12,16 @@ from pyfiberlmp.cli import main
 from pyfiberlmp.model import SegmentDrag
 from pyfiberlmp.scenes import load_scene
 
+from explicit_floc import explicit_file, explicit_text
+
 INPUTS = Path(__file__).resolve().parents[2] / "inputs"
 BASE = INPUTS / "floc_straight.toml"    # n_seg 5, r_p 75, F0 1, kt 1000, mu_s 20
 
 
 def with_values(tmp_path: Path, **tables) -> Path:
-    """floc_straight.toml with ``key = value`` lines replaced, table by table
-    (``run={"dt": 0.01}``)."""
-    text = BASE.read_text()
+    """floc_straight.toml on the explicit path with ``key = value`` lines replaced, table by
+    table (``run={"dt": 0.01}``)."""
+    text = explicit_text(BASE.name)
     for table, values in tables.items():
         head = text.index(f"[{table}]")
         end = text.find("\n[", head + 1)
@@ -75,11 +77,11 @@ def test_resume_and_overwrite_exclusive(tmp_path, capsys):
     assert "give one" in one_line_error(capsys, "run", BASE, "--out", tmp_path, "--resume", "--overwrite")
 
 
-def test_check_reports_the_stable_steps(capsys):
+def test_check_reports_the_stable_steps(tmp_path, capsys):
     """The limits are the model's: a segment pushed by F0 at its centre moves less than
     two radii per step, dt F0 / zt_perp < 2 b, and the friction spring obeys fix
     fiber/stokes's dt kt / zt_par <= 10 (docs/model.md section 5.4)."""
-    assert main(["check", str(BASE)]) == 0
+    assert main(["check", str(explicit_file(BASE.name, tmp_path))]) == 0
     out = capsys.readouterr().out
     l, b = 0.1, 1 / 150
     d = SegmentDrag.of(1.0, l, b)

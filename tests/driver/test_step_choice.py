@@ -13,6 +13,8 @@ from pyfiberlmp.deck import Contacts, Deck, Dynamics
 from pyfiberlmp.model import SegmentDrag
 from pyfiberlmp.scenes import load_scene
 
+from explicit_floc import EXPLICIT, explicit_text
+
 INPUTS = Path(__file__).resolve().parents[2] / "inputs"
 HELIX = INPUTS / "floc_helix.toml"      # n_seg 5, r_p 75, F0 1, a 1500, kt 1000, mu_s 20
 # a small box of the same scene, so that building it (placing fibers) is quick
@@ -21,10 +23,9 @@ SMALL = {"suspension": {"nL3": 2.0, "box": [1.25, 1.25, 1.25]},
 
 
 def scene(contacts=None, run=None, base=HELIX):
-    over = {"run": dict(run or {})}
-    if contacts is not None:
-        over["contacts"] = contacts
-    return load_scene(base, over)
+    """floc_helix with ``contacts`` and ``run`` overrides, on the explicit path unless
+    ``contacts`` asks for another scheme."""
+    return load_scene(base, {"run": dict(run or {}), "contacts": {**EXPLICIT, **(contacts or {})}})
 
 
 def fix_line(deck_text: str) -> str:
@@ -40,7 +41,7 @@ def fix_line(deck_text: str) -> str:
     ({"scheme": "implicit", "tol": 0.0}, "contacts.tol", "must be in (0, 1)"),
 ])
 def test_bad_scheme_or_tol_is_one_line_naming_the_field(tmp_path, capsys, contacts, field, why):
-    text = HELIX.read_text()
+    text = explicit_text(HELIX.name)
     lines = "".join(f"{k} = {v!r}\n".replace("'", '"') for k, v in contacts.items())
     path = tmp_path / "s.toml"
     path.write_text(text.replace("[contacts]\n", "[contacts]\n" + lines))
@@ -67,7 +68,7 @@ def test_deck_writes_implicit_contacts_first_order():
 def test_shear_scene_deck_asks_for_implicit_contacts_at_the_chosen_step():
     """From the scene file to the deck: ``scheme = "implicit"`` without ``run.dt``
     writes ``contacts implicit``, ``order 1`` and the accuracy step as ``timestep``."""
-    s = load_scene(HELIX, {**SMALL, "contacts": {"scheme": "implicit"}, "run": {**SMALL["run"], "dt": None}})
+    s = load_scene(HELIX, {**SMALL, "contacts": {"scheme": "implicit", "tol": None}, "run": {**SMALL["run"], "dt": None}})
     text = s.build().program.text()
     assert fix_line(text).endswith(" order 1 contacts implicit")
     assert f"timestep {1 / 300!r}" in text.splitlines()
