@@ -77,16 +77,21 @@ class BandedSystem {
   /* solves the stored right-hand side (rhs_data) with the factors, in place:
      L column by column, then U column by column from the last (each unknown,
      once final, taken out of the kl + ku rows above it).  KL, KU: the band
-     of reset as constants, which unrolls the runs (the fibers' systems); 0,
-     the band read at run time */
+     given to reset as compile-time constants, which unrolls the runs (the
+     fibers' systems, KL > 0); KL = 0, the band read at run time */
   template <int KL = 0, int KU = 0> void solve_factored()
   {
     const int L = KL ? KL : kl, u = KL ? KL + KU : kl + ku;
     if (!packed) pack(L, u);
     double *x = rhs_data();
+    // a diagonal system has no sweeps (the back sweep below reads one row above)
+    if (u == 0) {
+      for (int j = 0; j < n; j++) x[j] *= diag[j];
+      return;
+    }
     for (int i = 0; i < n; i++) {
       if (piv[i] != i) std::swap(x[i], x[piv[i]]);
-      const double xi = x[i], *l = &lc[static_cast<size_t>(i) * L];
+      const double xi = x[i], *l = lc.data() + static_cast<size_t>(i) * L;
       double *__restrict xr = x + i + 1;
       for (int t = 0; t < L; t++) xr[t] -= l[t] * xi;
     }
@@ -94,7 +99,7 @@ class BandedSystem {
     // paired stores, it would wait for them to reach the cache
     double xn = x[n - 1];
     for (int j = n - 1; j >= 0; j--) {
-      const double xj = xn * diag[j], *uj = &uc[static_cast<size_t>(j) * u];
+      const double xj = xn * diag[j], *uj = uc.data() + static_cast<size_t>(j) * u;
       x[j] = xj;
       double *__restrict xr = x + j - u;
       xn = xr[u - 1] - uj[u - 1] * xj;

@@ -42,13 +42,18 @@ def test_log_map_inverts_the_rotation_up_to_pi(angle):
         assert np.allclose(out[:], v, atol=1e-7 if angle > 3 else 1e-12)
 
 
-def test_banded_solver_with_pivoting_matches_dense_solve():
+@pytest.mark.parametrize("n, kl, ku", [(60, 11, 11), (40, 3, 7), (40, 7, 0), (30, 0, 5), (12, 0, 0)])
+def test_banded_solver_with_pivoting_matches_dense_solve(n, kl, ku):
+    # unequal bands and bands without sub- or super-diagonals (the sweeps' runs have
+    # kl and kl + ku entries: none for a diagonal system)
     rng = np.random.default_rng(7)
-    n, kl, ku = 60, 11, 11
     a = rng.normal(size=(n, n))
     i, j = np.indices((n, n))
     a[(j < i - kl) | (j > i + ku)] = 0.0
-    a[np.arange(0, n, 3), np.arange(0, n, 3)] = 0.0      # zero pivots force row exchanges
+    if kl > 0 and ku > 0:
+        a[np.arange(0, n, 3), np.arange(0, n, 3)] = 0.0      # zero pivots force row exchanges
+    else:    # triangular: regular only with its whole diagonal
+        a[np.arange(n), np.arange(n)] += 3.0 * np.sign(a.diagonal())
     x = rng.normal(size=n)
     b = (D * n)(*(a @ x))
     assert fibercore().fibercore_banded_solve(n, kl, ku, (D * (n * n))(*a.ravel()), b) == 1
