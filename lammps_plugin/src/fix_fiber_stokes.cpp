@@ -975,7 +975,10 @@ void FixFiberStokes::solve_contacts_implicit()
     // NEWTON_REDUCTION a pass (each pass solves its linear system that far), close to tol
     const bool closing = pass > 0 && rr <= 0.25 * rr_last && rr <= 1e4 * target;
     rr_last = rr;
-    if (linear_pass >= 0 ? pass > linear_pass : pass > 0 && rr <= target) break;
+    // after a failed linear solve the links were not relinearized at x: rr is then the
+    // residual of the last pass's linear model, not of the contact laws, and never ends the step
+    if (linear_pass >= 0 ? pass > linear_pass : pass > 0 && rr <= target && krylov_failed == KRYLOV_CONVERGED)
+      break;
     // a step still closing in on tol at the end of the passes gets the few it needs (the
     // residual halves a pass from within 100 tol: at most 7 more); on floc_helix at 10x
     // its step 4 of the first 5 fallbacks (29000 steps) were 2-20 tol off, at 0.15-0.32 a pass
@@ -1090,12 +1093,13 @@ void FixFiberStokes::solve_contacts_implicit()
 }
 
 /* BiCGStab for the correction of x (kry[0]) from the residual r = b - A x
-   (kry[1], |r|^2 = rr) until |r|^2 <= inner: KRYLOV_CONVERGED, or
-   KRYLOV_MAXITER after maxiter iterations, or KRYLOV_BREAKDOWN (a
-   non-finite residual or a vanished omega).  The reductions are fused into the vector passes: r.r
-   with the next iteration's rh.r, rh.v and t.s, t.t into the products' last
-   pass, three allreduces an iteration. */
-int FixFiberStokes::bicgstab(double rr, double inner)
+   (kry[1], |r|^2 = rr, left at the last iteration's) until |r|^2 <= inner:
+   KRYLOV_CONVERGED, or KRYLOV_MAXITER after maxiter iterations, or
+   KRYLOV_BREAKDOWN (a non-finite residual or a vanished omega).  The
+   reductions are fused into the vector passes: r.r with the next iteration's
+   rh.r, rh.v and t.s, t.t into the products' last pass, three allreduces an
+   iteration. */
+int FixFiberStokes::bicgstab(double &rr, double inner)
 {
   const int nlocal = atom->nlocal;
   double **x = kry[0], **r = kry[1], **rh = kry[2], **p = kry[3], **v = kry[4], **s = kry[5], **t = kry[6];

@@ -158,7 +158,7 @@ class FixFiberStokes : public Fix {
   void solve_contacts_implicit();
   void relinearize(double **x, bool jam, double ftol);
   enum { KRYLOV_CONVERGED, KRYLOV_MAXITER, KRYLOV_BREAKDOWN };
-  int bicgstab(double rr, double inner);
+  int bicgstab(double &rr, double inner);
   void apply_A(double **in, double **out, double **const *with, int nd, double *d);
   void contact_stiffness(double **p, double **out, bool with_flow, double scale);
   void apply_mobility(double **r, double **out);
