@@ -61,8 +61,8 @@ static constexpr int VA[3] = {0, 0, 1}, VB[3] = {1, 2, 2};
 FixFiberStokes::FixFiberStokes(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), eta(0.0), a_over_l(1.0), implicit(1), order(2), gravity_flag(0), drho(0.0),
     frozen_bit(0), hl_index(-1), nmax(0), move(nullptr), jtype(nullptr),
-    comm_mode(COMM_VEC), nwork(0), contact_implicit(0), cg_maxiter(500), cg_maxpass(MAXPASS), cg_iterations(0),
-    cg_tol(1e-6), gather(world), ghost_copies(world), cpair(nullptr), kry{}, commvec(nullptr)
+    comm_mode(COMM_VEC), gather(world), ghost_copies(world), nwork(0), contact_implicit(0), cg_maxiter(500),
+    cg_maxpass(MAXPASS), cg_iterations(0), cg_tol(1e-6), cpair(nullptr), kry{}, commvec(nullptr)
 {
   if (narg < 4)
     error->all(FLERR, "fix fiber/stokes: expected 'fix ID group fiber/stokes eta0 [keyword value ...]'");
@@ -791,10 +791,11 @@ void FixFiberStokes::finish_one(FiberWork &fw)
   if (step.worst_gap > 0.5) {
     const tagint first = mol_first[fw.mol];
     // the likely cause, should the implicit contacts have fallen back at this step
+    // (solve_contacts_implicit ran before finish_one)
     error->one(FLERR, "fix fiber/stokes: joint {}-{} of fiber {} opened by {:.3g} radii in one step "
                "at step {}{}; reduce the time step", first + step.worst_joint - 1, first + step.worst_joint,
                fw.mol, step.worst_gap, update->ntimestep,
-               contact_implicit && cg_stats[5] > 0.0 ? " (the implicit contacts' Newton iterations did not converge: "
+               contact_implicit && cg_stats[5] > 0.0 ? " (the implicit contacts' Newton passes failed at this step: "
                "the linearly implicit fallback moved it)" : "");
   }
   for (int k = 0; k < N; k++) {
@@ -979,9 +980,10 @@ void FixFiberStokes::solve_contacts_implicit()
     // residual of the last pass's linear model, not of the contact laws, and never ends the step
     if (linear_pass >= 0 ? pass > linear_pass : pass > 0 && rr <= target && krylov_failed == KRYLOV_CONVERGED)
       break;
-    // a step still closing in on tol at the end of the passes gets the few it needs (the
-    // residual halves a pass from within 100 tol: at most 7 more); on floc_helix at 10x
-    // its step 4 of the first 5 fallbacks (29000 steps) were 2-20 tol off, at 0.15-0.32 a pass
+    // a step still closing in on tol at the end of the passes gets the few it needs (its
+    // residual halving a pass from within 100 tol: at most 7 more); on floc_helix at 10x,
+    // 4 of the first 5 fallbacks in 29000 steps ended their passes 2-20 tol off, the
+    // residual falling to 0.15-0.32 of itself a pass
     if (linear_pass < 0 && (krylov_failed != KRYLOV_CONVERGED || (pass >= cg_maxpass && !closing))) {
       // Newton on the contact laws did not settle (it can cycle in a loaded network):
       // the step falls back to the linearly implicit one, every normal law linearized
@@ -1025,7 +1027,7 @@ void FixFiberStokes::solve_contacts_implicit()
                                             : std::string("BiCGStab broke down"),
                    update->ntimestep, cg_tol * std::sqrt(rr / target));
       // a Newton pass whose linear solve fails (the sliding laws can make I + dt M K
-      // near singular, the Painleve case below) is a failed Newton step: fall back
+      // near singular, the Painleve case above) is a failed Newton step: fall back
       krylov_failed = krylov;
       continue;
     }
@@ -1289,8 +1291,8 @@ void FixFiberStokes::apply_mobility(double **r, double **out)
     // to the solver's sums, where every rank sees the breakdown; finite loads must answer
     if (!fw.step.chain.apply_linear(fw.step.assembled(fw.seg.data(), order), loads, loads + 3 * N, resp) &&
         std::all_of(loads, loads + 6 * N, [](double q) { return std::isfinite(q); }))
-      error->one(FLERR, "fix fiber/stokes: implicit contacts: non-finite velocities of fiber {} at step {}",
-                 fw.mol, update->ntimestep);
+      error->one(FLERR, "fix fiber/stokes: implicit contacts: non-finite velocities of fiber {} at step {}; "
+                 "reduce the time step", fw.mol, update->ntimestep);
     for (int k = 0; k < N; k++)
       for (int c = 0; c < 6; c++) gout[6 * fw.idx[k] + c] = resp[6 * k + c];
   }

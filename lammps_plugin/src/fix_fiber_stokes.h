@@ -138,7 +138,9 @@ class FixFiberStokes : public Fix {
   // implicit steps since the fix was defined
   static constexpr int NSTAT = 7;
   double cg_stats[NSTAT] = {};
-  bigint cg_fallbacks = 0, cg_solves = 0;              // linearly implicit steps (Newton gave up), all steps
+  // steps since the fix was defined: linearly implicit (Newton or a pass's linear solve
+  // failed), all
+  bigint cg_fallbacks = 0, cg_solves = 0;
   std::vector<PairFiberContact::Link> start_links;      // the links as the pair made them this step
   std::vector<double> slip_ratio;                       // per link: r of link_force (kt's share across a slip)
   double cg_tol;
