@@ -124,7 +124,9 @@ class PairFiberContact : public Pair {
   bool handed_over(int i, int j, Entry &e) const;
   const Entry *find_entry(int x, tagint partner) const;
   std::vector<std::vector<Entry>> next;    // the history being written this step
-  std::vector<std::pair<int, Link>> pending;    // links as met (owned atom, link), sorted into links
+  // links as met (owned atom, link), the half list meeting a pair of owned atoms
+  // once for both: sorted into links by atom, cursor[i] the next slot of i's
+  std::vector<std::pair<int, Link>> pending;
   std::vector<int> cursor;
   template <class Visit> void for_each_neighbor_gap(Visit visit) const;
 };
