@@ -312,6 +312,8 @@ def _pair_cost(folder: Path, base: list[str], dt: float, cut: float, nsteps: int
             pairs = log["thermo"][-1][1] / 2
             pair_s = log["sections"]["Pair"] / nsteps
             share = re.search(r"^Pair\s+\|(?:[^|]*\|){4}\s*([0-9.]+)\s*\|", (folder / f"{tag}.log").read_text(), re.M)
+            if not share:
+                return {"error": f"{name}: no %CPU of the Pair section in the log (timer full)"}
             row = {"pair_s_per_step": pair_s, "neighbor_pairs": pairs, "ns_per_pair": pair_s / pairs * 1e9,
                    "ns_per_pair_cpu": pair_s * float(share.group(1)) / 100 / pairs * 1e9}
             if name not in out or row["ns_per_pair_cpu"] < out[name]["ns_per_pair_cpu"]:
@@ -604,7 +606,7 @@ def _markdown(res: dict, budget: float) -> str:
         fc, lj = pc["fiber/contact"], pc["lj/cut"]
         lines += [f"Pair cost per neighbor pair ({fc['neighbor_pairs']:.0f} pairs within the cutoff, explicit steps "
                   f"from the initial configuration): fiber/contact {fc['ns_per_pair_cpu']:.1f} ns CPU "
-                  f"({fc['ns_per_pair']:.1f} wall; least of 3 runs; full list, friction history), lj/cut {lj['ns_per_pair_cpu']:.1f} ns "
+                  f"({fc['ns_per_pair']:.1f} wall; least of 3 runs; half list with newton off, friction history), lj/cut {lj['ns_per_pair_cpu']:.1f} ns "
                   f"CPU ({lj['ns_per_pair']:.1f} wall; half list, same cutoff): {pc['ratio_cpu']:.1f}x "
                   f"({pc['ratio']:.1f}x wall).", ""]
     if "scale_out" in res:
