@@ -7,8 +7,8 @@ the fallback after the Newton passes is the linearly implicit step, with a
 warning, and holds frictional contacts stuck where sliding friction would press
 them shut faster than the repulsion opens them; Coulomb friction holds
 without creep below mu_s N and slides at the free-draining velocity above it, at
-10x the explicit step; 1 and 2 ranks agree through box flips; a restart in the
-middle of the run is exact."""
+10x the explicit step; the pair virial holds the end-of-step contact force; 1 and 2
+ranks agree through box flips; a restart in the middle of the run is exact."""
 from __future__ import annotations
 
 import re
@@ -296,6 +296,31 @@ def test_pressed_contacts_settle_at_twenty_times_the_explicit_limit(tmp_path, n)
     dt = 20 * explicit_limit(load)
     g = gaps_at(stack(tmp_path, n, load, dt, True, pair_commands()), [60])[0]
     assert np.allclose(g, np.log(F0 / load) / ALPHA, rtol=1e-9)
+
+
+def test_pair_virial_holds_the_end_of_step_contact_force(tmp_path):
+    # a pressed pair 0.01 deeper than its rest gap (F = e^2 load), at 20 explicit limits:
+    # the step's pair virial is r_ij . F with F the contact force at the end of the step,
+    # which the implicit increment adds to the pair's start-of-step force.  The top
+    # segment only translates along z, so its gap changes by dt n.w exactly and the
+    # end-of-step force F0 exp(-a h) is the one the pair meets at the next step's gap h
+    load = 1.0
+    dt = 20 * explicit_limit(load)
+    cmds = stack(tmp_path, 2, load, dt, True, pair_commands(), gap0=np.log(F0 / load) / ALPHA - 0.01)
+    import pyfiberlmp
+    lmp = pyfiberlmp.lammps_instance("-screen", "none", "-log", "none")
+    for c in cmds + ["compute p all pressure NULL pair", "thermo_style custom step c_p[3]", "run 0 post no"]:
+        lmp.command(c)
+    side = lmp.extract_global("boxxhi") - lmp.extract_global("boxxlo")
+    w = lmp.numpy.extract_compute("p", 0, 1)[2] * side**3
+    z0 = state(lmp)[0][1, 2]
+    lmp.command("run 1 pre no post no")
+    z1 = state(lmp)[0][1, 2]
+    lmp.close()
+    force = lambda z: F0 * np.exp(-ALPHA * (z - 2 * B))    # noqa: E731
+    assert w == pytest.approx(z0 * force(z1), rel=1e-9)
+    # the start-of-step force alone (the explicit step's virial) is e^2 times the load
+    assert force(z0) == pytest.approx(np.e**2 * load, rel=1e-9) and force(z1) < 1.5 * load
 
 
 def slide_velocity(tmp_path, pull_factor: float) -> tuple[float, float]:
