@@ -121,7 +121,7 @@ def run(outdir: Path, quick: bool = False) -> dict:
         lines += ["", f"floc_helix: {floc['error']}"]
     else:
         fc, lj = floc["fiber/contact"], floc["lj/cut"]
-        lines += ["", f"On the atoms of `floc_helix` ({scene.n_segments} segments, friction mu_s = 20, "
+        lines += ["", f"On the atoms of `floc_helix` ({scene.n_segments} segments, friction mu_s = {scene.contacts.mu_s:g}, "
                   f"{fc['neighbor_pairs']:.0f} pairs within the cutoff {scene.pair_cutoff:.4g}): the Pair section of "
                   "explicit steps of the scene, CPU time (wall x the section's % CPU, `timer full`), least of the "
                   "runs, the two styles alternating:", "",
