@@ -1035,11 +1035,40 @@ void FixFiberStokes::solve_contacts_implicit()
     if (linear_pass < 0) relinearize(x, jam, NEWTON_TOL * fscale);
   }
 
-  // the Coulomb state of the links at the solution (x known on ghosts)
   cg_solves++;
+  record_stats(x, fscale, passes, linear_pass >= 0);
+  // the load increment at the solution
+  increment();
+  if (cpair->vflag_global) tally_increment_virial(x);
+
+  // the solution and the load increments on the fibers' solving ranks
+  double **xs = at_slots(x, slot_x), **ls = at_slots(load, slot_load);
+  for (int w = 0; w < nwork; w++) {
+    FiberWork &fw = work[w];
+    FiberChain::Step &step = fw.step;
+    for (size_t k = 0; k < fw.idx.size(); k++) {
+      const int j = fw.idx[k];
+      for (int c = 0; c < 6; c++) {
+        const double vk = xs[j][c] + (c < 3 ? fw.seg[k].u[c] : 0.0);
+        // 'now' (the stress's velocities) gets the same correction as vel
+        step.now[6 * k + c] += vk - step.vel[6 * k + c];
+        step.vel[6 * k + c] = vk;
+      }
+      for (int c = 0; c < 3; c++) fw.seg[k].f[c] += ls[j][c];
+    }
+  }
+}
+
+/* f_ID[1..NSTAT] of the step solved by solve_contacts_implicit: its Krylov
+   iterations and passes, whether it fell back (linear), the fallbacks so far, and
+   the Coulomb state of the links at the solution x (known on ghosts), each
+   link's end-of-step force against mu_s and mu_k F_N within fscale's slack */
+void FixFiberStokes::record_stats(double **x, double fscale, int passes, bool linear)
+{
+  const double dt = update->dt;
   double st[NSTAT] = {static_cast<double>(cg_iterations), static_cast<double>(passes), 0.0, 0.0, 0.0,
-                      linear_pass >= 0 ? 1.0 : 0.0, static_cast<double>(cg_fallbacks)};
-  for (int i = 0; i < nlocal; i++) {
+                      linear ? 1.0 : 0.0, static_cast<double>(cg_fallbacks)};
+  for (int i = 0; i < atom->nlocal; i++) {
     const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
     for (int m = lo; m < hi; m++) {
       const auto &lk = cpair->links[m];
@@ -1056,40 +1085,26 @@ void FixFiberStokes::solve_contacts_implicit()
   }
   MPI_Allreduce(st + 2, cg_stats + 2, 3, MPI_DOUBLE, MPI_SUM, world);
   cg_stats[0] = st[0], cg_stats[1] = st[1], cg_stats[5] = st[5], cg_stats[6] = st[6];
+}
 
-  // the load increment at the solution
-  increment();
-  if (cpair->vflag_global)
-    // the increments' share of the pair virial, tallied as the pair does (half per side)
-    for (int i = 0; i < nlocal; i++) {
-      const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
-      for (int m = lo; m < hi; m++) {
-        const auto &lk = cpair->links[m];
-        double dfi[3];
-        double bs[3];
-        link_force(lk, slip_ratio[m], x, i, flow.G, dfi);
-        link_base(lk, slip_ratio[m], bs);
-        for (int k = 0; k < 3; k++) dfi[k] = -dt * dfi[k] + bs[k];
-        for (int k = 0; k < 3; k++) {
-          cpair->virial[k] += 0.5 * lk.rij[k] * dfi[k];
-          cpair->virial[3 + k] += 0.25 * (lk.rij[VA[k]] * dfi[VB[k]] + lk.rij[VB[k]] * dfi[VA[k]]);
-        }
+// the increments' share of the pair virial at the solution x (known on ghosts),
+// tallied as the pair does (half per side)
+void FixFiberStokes::tally_increment_virial(double **x)
+{
+  const double dt = update->dt;
+  for (int i = 0; i < atom->nlocal; i++) {
+    const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
+    for (int m = lo; m < hi; m++) {
+      const auto &lk = cpair->links[m];
+      double dfi[3];
+      double bs[3];
+      link_force(lk, slip_ratio[m], x, i, flow.G, dfi);
+      link_base(lk, slip_ratio[m], bs);
+      for (int k = 0; k < 3; k++) dfi[k] = -dt * dfi[k] + bs[k];
+      for (int k = 0; k < 3; k++) {
+        cpair->virial[k] += 0.5 * lk.rij[k] * dfi[k];
+        cpair->virial[3 + k] += 0.25 * (lk.rij[VA[k]] * dfi[VB[k]] + lk.rij[VB[k]] * dfi[VA[k]]);
       }
-    }
-  // the solution and the load increments on the fibers' solving ranks
-  double **xs = at_slots(x, slot_x), **ls = at_slots(load, slot_load);
-  for (int w = 0; w < nwork; w++) {
-    FiberWork &fw = work[w];
-    FiberChain::Step &step = fw.step;
-    for (size_t k = 0; k < fw.idx.size(); k++) {
-      const int j = fw.idx[k];
-      for (int c = 0; c < 6; c++) {
-        const double vk = xs[j][c] + (c < 3 ? fw.seg[k].u[c] : 0.0);
-        // 'now' (the stress's velocities) gets the same correction as vel
-        step.now[6 * k + c] += vk - step.vel[6 * k + c];
-        step.vel[6 * k + c] = vk;
-      }
-      for (int c = 0; c < 3; c++) fw.seg[k].f[c] += ls[j][c];
     }
   }
 }

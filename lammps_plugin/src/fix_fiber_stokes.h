@@ -159,6 +159,8 @@ class FixFiberStokes : public Fix {
   void link_contacts();
   void solve_contacts_implicit();
   void relinearize(double **x, bool jam, double ftol);
+  void record_stats(double **x, double fscale, int passes, bool linear);
+  void tally_increment_virial(double **x);
   enum { KRYLOV_CONVERGED, KRYLOV_MAXITER, KRYLOV_BREAKDOWN };
   int bicgstab(double &rr, double inner);
   void apply_A(double **in, double **out, double **const *with, int nd, double *d);
