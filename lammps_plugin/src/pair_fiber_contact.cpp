@@ -33,7 +33,7 @@ static const char *HISTORY_ID = "FIBER_CONTACT_HISTORY";
 static constexpr int NLAW = 6;    // F0 a h_cut mu_s mu_k kt
 
 PairFiberContact::PairFiberContact(LAMMPS *lmp) :
-    Pair(lmp), record_flag(0), link_flag(0), nrow(0), cut_user(0.0), cut_auto(0.0), hl_max(0.0), hl_index(-1), history(nullptr)
+    Pair(lmp), record_flag(0), link_flag(0), nrow(0), cut_user(0.0), cut_auto(0.0), hl_max(0.0), b_max(0.0), hl_index(-1), history(nullptr)
 {
   // contact forces act at the contact points and only on owned atoms (half
   // list, newton off): the virial is tallied per pair, not from f.r
