@@ -1,5 +1,5 @@
-"""Implicit against explicit contacts on the flocculation scene: the same statistics
-from both paths (issue: dense frictional suspensions at large time steps).
+"""Implicit against explicit contacts on the flocculation scene: whether dense frictional
+suspensions at ten times the explicit step give the explicit path's statistics.
 
     python benchmarks/run.py --only floc_agreement [--quick]
     python benchmarks/bench_floc_agreement.py OUT [--quick] [--cases floc_helix,S_eff_1]
