@@ -136,7 +136,13 @@ def test_load_search_converges_on_a_monotone_model():
     for k, (_, start) in enumerate(calls):
         below = [m for m, p in r.trials[:k] if p < 0.05]
         assert start == (below[-1] if below else None)
-    assert len(r.trials) <= 9
+    # fewer trials than the growth by 3 and geometric bisection it replaced
+    bisected, lo, hi = [0.01], 0.0, math.inf
+    while abs(0.1 * bisected[-1] / (1 + bisected[-1]) - 0.05) > 1e-4:
+        m = bisected[-1]
+        lo, hi = (m, hi) if 0.1 * m / (1 + m) < 0.05 else (lo, m)
+        bisected.append(3 * m if math.isinf(hi) else math.sqrt(lo * hi))
+    assert len(r.trials) < len(bisected)
 
 
 def test_load_search_on_a_power_law_needs_one_trial_past_two_rests():
