@@ -61,8 +61,8 @@ static constexpr int VA[3] = {0, 0, 1}, VB[3] = {1, 2, 2};
 FixFiberStokes::FixFiberStokes(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), eta(0.0), a_over_l(1.0), implicit(1), order(2), gravity_flag(0), drho(0.0),
     frozen_bit(0), hl_index(-1), nmax(0), move(nullptr), jtype(nullptr),
-    comm_mode(COMM_VEC), nwork(0), contact_implicit(0), cg_maxiter(500), cg_maxpass(MAXPASS), cg_iterations(0),
-    cg_tol(1e-6), gather(world), ghost_copies(world), cpair(nullptr), kry{}, commvec(nullptr)
+    comm_mode(COMM_VEC), gather(world), ghost_copies(world), nwork(0), contact_implicit(0), cg_maxiter(500),
+    cg_maxpass(MAXPASS), cg_iterations(0), cg_tol(1e-6), cpair(nullptr), kry{}, commvec(nullptr)
 {
   if (narg < 4)
     error->all(FLERR, "fix fiber/stokes: expected 'fix ID group fiber/stokes eta0 [keyword value ...]'");
@@ -791,10 +791,11 @@ void FixFiberStokes::finish_one(FiberWork &fw)
   if (step.worst_gap > 0.5) {
     const tagint first = mol_first[fw.mol];
     // the likely cause, should the implicit contacts have fallen back at this step
+    // (solve_contacts_implicit ran before finish_one)
     error->one(FLERR, "fix fiber/stokes: joint {}-{} of fiber {} opened by {:.3g} radii in one step "
                "at step {}{}; reduce the time step", first + step.worst_joint - 1, first + step.worst_joint,
                fw.mol, step.worst_gap, update->ntimestep,
-               contact_implicit && cg_stats[5] > 0.0 ? " (the implicit contacts' Newton iterations did not converge: "
+               contact_implicit && cg_stats[5] > 0.0 ? " (the implicit contacts' Newton passes failed at this step: "
                "the linearly implicit fallback moved it)" : "");
   }
   for (int k = 0; k < N; k++) {
@@ -975,10 +976,14 @@ void FixFiberStokes::solve_contacts_implicit()
     // NEWTON_REDUCTION a pass (each pass solves its linear system that far), close to tol
     const bool closing = pass > 0 && rr <= 0.25 * rr_last && rr <= 1e4 * target;
     rr_last = rr;
-    if (linear_pass >= 0 ? pass > linear_pass : pass > 0 && rr <= target) break;
-    // a step still closing in on tol at the end of the passes gets the few it needs (the
-    // residual halves a pass from within 100 tol: at most 7 more); on floc_helix at 10x
-    // its step 4 of the first 5 fallbacks (29000 steps) were 2-20 tol off, at 0.15-0.32 a pass
+    // after a failed linear solve the links were not relinearized at x: rr is then the
+    // residual of the last pass's linear model, not of the contact laws, and never ends the step
+    if (linear_pass >= 0 ? pass > linear_pass : pass > 0 && rr <= target && krylov_failed == KRYLOV_CONVERGED)
+      break;
+    // a step still closing in on tol at the end of the passes gets the few it needs (its
+    // residual halving a pass from within 100 tol: at most 7 more); on floc_helix at 10x,
+    // 4 of the first 5 fallbacks in 29000 steps ended their passes 2-20 tol off, the
+    // residual falling to 0.15-0.32 of itself a pass
     if (linear_pass < 0 && (krylov_failed != KRYLOV_CONVERGED || (pass >= cg_maxpass && !closing))) {
       // Newton on the contact laws did not settle (it can cycle in a loaded network):
       // the step falls back to the linearly implicit one, every normal law linearized
@@ -1022,7 +1027,7 @@ void FixFiberStokes::solve_contacts_implicit()
                                             : std::string("BiCGStab broke down"),
                    update->ntimestep, cg_tol * std::sqrt(rr / target));
       // a Newton pass whose linear solve fails (the sliding laws can make I + dt M K
-      // near singular, the Painleve case below) is a failed Newton step: fall back
+      // near singular, the Painleve case above) is a failed Newton step: fall back
       krylov_failed = krylov;
       continue;
     }
@@ -1030,47 +1035,12 @@ void FixFiberStokes::solve_contacts_implicit()
     if (linear_pass < 0) relinearize(x, jam, NEWTON_TOL * fscale);
   }
 
-  // the Coulomb state of the links at the solution (x known on ghosts)
   cg_solves++;
-  double st[NSTAT] = {static_cast<double>(cg_iterations), static_cast<double>(passes), 0.0, 0.0, 0.0,
-                      linear_pass >= 0 ? 1.0 : 0.0, static_cast<double>(cg_fallbacks)};
-  for (int i = 0; i < nlocal; i++) {
-    const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
-    for (int m = lo; m < hi; m++) {
-      const auto &lk = cpair->links[m];
-      if (!(lk.mu_s > 0.0)) continue;
-      double w[3], T[3];
-      link_velocity(lk, x, i, flow.G, w);
-      const double wn = dot(lk.n, w), F = lk.fn * std::exp(-lk.decay * dt * wn);
-      for (int c = 0; c < 3; c++) T[c] = lk.ft[c] - dt * lk.kt * (w[c] - wn * lk.n[c]);
-      const double tm = norm(T), slack = NEWTON_TOL * fscale;
-      if (lk.mu > 0.0) st[2] += 1.0;
-      else if (tm > lk.mu_s * F + slack) st[3] += 1.0;
-      else if (start_links[m].mu > 0.0 && tm > lk.mu_k * F + slack) st[4] += 1.0;
-    }
-  }
-  MPI_Allreduce(st + 2, cg_stats + 2, 3, MPI_DOUBLE, MPI_SUM, world);
-  cg_stats[0] = st[0], cg_stats[1] = st[1], cg_stats[5] = st[5], cg_stats[6] = st[6];
-
+  record_stats(x, fscale, passes, linear_pass >= 0);
   // the load increment at the solution
   increment();
-  if (cpair->vflag_global)
-    // the increments' share of the pair virial, tallied as the pair does (half per side)
-    for (int i = 0; i < nlocal; i++) {
-      const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
-      for (int m = lo; m < hi; m++) {
-        const auto &lk = cpair->links[m];
-        double dfi[3];
-        double bs[3];
-        link_force(lk, slip_ratio[m], x, i, flow.G, dfi);
-        link_base(lk, slip_ratio[m], bs);
-        for (int k = 0; k < 3; k++) dfi[k] = -dt * dfi[k] + bs[k];
-        for (int k = 0; k < 3; k++) {
-          cpair->virial[k] += 0.5 * lk.rij[k] * dfi[k];
-          cpair->virial[3 + k] += 0.25 * (lk.rij[VA[k]] * dfi[VB[k]] + lk.rij[VB[k]] * dfi[VA[k]]);
-        }
-      }
-    }
+  if (cpair->vflag_global) tally_increment_virial(x);
+
   // the solution and the load increments on the fibers' solving ranks
   double **xs = at_slots(x, slot_x), **ls = at_slots(load, slot_load);
   for (int w = 0; w < nwork; w++) {
@@ -1089,13 +1059,64 @@ void FixFiberStokes::solve_contacts_implicit()
   }
 }
 
+/* f_ID[1..NSTAT] of the step solved by solve_contacts_implicit: its Krylov
+   iterations and passes, whether it fell back (linear), the fallbacks so far, and
+   the Coulomb state of the links at the solution x (known on ghosts), each
+   link's end-of-step force against mu_s and mu_k F_N within fscale's slack */
+void FixFiberStokes::record_stats(double **x, double fscale, int passes, bool linear)
+{
+  const double dt = update->dt;
+  double st[NSTAT] = {static_cast<double>(cg_iterations), static_cast<double>(passes), 0.0, 0.0, 0.0,
+                      linear ? 1.0 : 0.0, static_cast<double>(cg_fallbacks)};
+  for (int i = 0; i < atom->nlocal; i++) {
+    const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
+    for (int m = lo; m < hi; m++) {
+      const auto &lk = cpair->links[m];
+      if (!(lk.mu_s > 0.0)) continue;
+      double w[3], T[3];
+      link_velocity(lk, x, i, flow.G, w);
+      const double wn = dot(lk.n, w), F = lk.fn * std::exp(-lk.decay * dt * wn);
+      for (int c = 0; c < 3; c++) T[c] = lk.ft[c] - dt * lk.kt * (w[c] - wn * lk.n[c]);
+      const double tm = norm(T), slack = NEWTON_TOL * fscale;
+      if (lk.mu > 0.0) st[2] += 1.0;
+      else if (tm > lk.mu_s * F + slack) st[3] += 1.0;
+      else if (start_links[m].mu > 0.0 && tm > lk.mu_k * F + slack) st[4] += 1.0;
+    }
+  }
+  MPI_Allreduce(st + 2, cg_stats + 2, 3, MPI_DOUBLE, MPI_SUM, world);
+  cg_stats[0] = st[0], cg_stats[1] = st[1], cg_stats[5] = st[5], cg_stats[6] = st[6];
+}
+
+// the increments' share of the pair virial at the solution x (known on ghosts),
+// tallied as the pair does (half per side)
+void FixFiberStokes::tally_increment_virial(double **x)
+{
+  const double dt = update->dt;
+  for (int i = 0; i < atom->nlocal; i++) {
+    const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
+    for (int m = lo; m < hi; m++) {
+      const auto &lk = cpair->links[m];
+      double dfi[3];
+      double bs[3];
+      link_force(lk, slip_ratio[m], x, i, flow.G, dfi);
+      link_base(lk, slip_ratio[m], bs);
+      for (int k = 0; k < 3; k++) dfi[k] = -dt * dfi[k] + bs[k];
+      for (int k = 0; k < 3; k++) {
+        cpair->virial[k] += 0.5 * lk.rij[k] * dfi[k];
+        cpair->virial[3 + k] += 0.25 * (lk.rij[VA[k]] * dfi[VB[k]] + lk.rij[VB[k]] * dfi[VA[k]]);
+      }
+    }
+  }
+}
+
 /* BiCGStab for the correction of x (kry[0]) from the residual r = b - A x
-   (kry[1], |r|^2 = rr) until |r|^2 <= inner: KRYLOV_CONVERGED, or
-   KRYLOV_MAXITER after maxiter iterations, or KRYLOV_BREAKDOWN (a
-   non-finite residual or a vanished omega).  The reductions are fused into the vector passes: r.r
-   with the next iteration's rh.r, rh.v and t.s, t.t into the products' last
-   pass, three allreduces an iteration. */
-int FixFiberStokes::bicgstab(double rr, double inner)
+   (kry[1], |r|^2 = rr, left at the last iteration's) until |r|^2 <= inner:
+   KRYLOV_CONVERGED, or KRYLOV_MAXITER after maxiter iterations, or
+   KRYLOV_BREAKDOWN (a non-finite residual or a vanished omega).  The
+   reductions are fused into the vector passes: r.r with the next iteration's
+   rh.r, rh.v and t.s, t.t into the products' last pass, three allreduces an
+   iteration. */
+int FixFiberStokes::bicgstab(double &rr, double inner)
 {
   const int nlocal = atom->nlocal;
   double **x = kry[0], **r = kry[1], **rh = kry[2], **p = kry[3], **v = kry[4], **s = kry[5], **t = kry[6];
@@ -1285,8 +1306,8 @@ void FixFiberStokes::apply_mobility(double **r, double **out)
     // to the solver's sums, where every rank sees the breakdown; finite loads must answer
     if (!fw.step.chain.apply_linear(fw.step.assembled(fw.seg.data(), order), loads, loads + 3 * N, resp) &&
         std::all_of(loads, loads + 6 * N, [](double q) { return std::isfinite(q); }))
-      error->one(FLERR, "fix fiber/stokes: implicit contacts: non-finite velocities of fiber {} at step {}",
-                 fw.mol, update->ntimestep);
+      error->one(FLERR, "fix fiber/stokes: implicit contacts: non-finite velocities of fiber {} at step {}; "
+                 "reduce the time step", fw.mol, update->ntimestep);
     for (int k = 0; k < N; k++)
       for (int c = 0; c < 6; c++) gout[6 * fw.idx[k] + c] = resp[6 * k + c];
   }

@@ -138,7 +138,9 @@ class FixFiberStokes : public Fix {
   // implicit steps since the fix was defined
   static constexpr int NSTAT = 7;
   double cg_stats[NSTAT] = {};
-  bigint cg_fallbacks = 0, cg_solves = 0;              // linearly implicit steps (Newton gave up), all steps
+  // steps since the fix was defined: linearly implicit (Newton or a pass's linear solve
+  // failed), all
+  bigint cg_fallbacks = 0, cg_solves = 0;
   std::vector<PairFiberContact::Link> start_links;      // the links as the pair made them this step
   std::vector<double> slip_ratio;                       // per link: r of link_force (kt's share across a slip)
   double cg_tol;
@@ -157,8 +159,10 @@ class FixFiberStokes : public Fix {
   void link_contacts();
   void solve_contacts_implicit();
   void relinearize(double **x, bool jam, double ftol);
+  void record_stats(double **x, double fscale, int passes, bool linear);
+  void tally_increment_virial(double **x);
   enum { KRYLOV_CONVERGED, KRYLOV_MAXITER, KRYLOV_BREAKDOWN };
-  int bicgstab(double rr, double inner);
+  int bicgstab(double &rr, double inner);
   void apply_A(double **in, double **out, double **const *with, int nd, double *d);
   void contact_stiffness(double **p, double **out, bool with_flow, double scale);
   void apply_mobility(double **r, double **out);
