@@ -75,6 +75,34 @@ int fibercore_chain_step(int N, const double *r, const double *q, const double *
   return 1;
 }
 
+/* The step of fibercore_chain_step with pins (fix fiber/grip implicit yes):
+   segment k with pinned[k] != 0 has its point r + pin_s[k] p moving at
+   pin_w (3 per segment); the velocities vel (6N), displacements disp (3N)
+   and the pin forces pin_force (3N, zero on unpinned segments) of the
+   velocities.  Returns 1, or 0 if singular or not finite. */
+int fibercore_chain_pinned_step(int N, const double *r, const double *q, const double *l, const double *a,
+                                const double *b, const int *frozen, const double *f, const double *t,
+                                const double *hess, double eta, const double G[9], const double c[3],
+                                double dt, int order, const int *pinned, const double *pin_s,
+                                const double *pin_w, double *vel, double *disp, double *pin_force)
+{
+  const auto flow = make_flow(G, c);
+  auto s = segments(N, r, q, l, a, b, frozen, f, t, eta, flow);
+  for (int k = 0; k < N; k++) {
+    s[k].pinned = pinned[k] != 0;
+    s[k].pin_s = pin_s[k];
+    for (int m = 0; m < 3; m++) s[k].pin_w[m] = pin_w[3 * k + m];
+  }
+  FiberChain::Step step;
+  if (!step.solve(s.data(), N, hess, dt, flow, order)) return 0;
+  step.advance(s.data(), N, dt);
+  for (int k = 0; k < N; k++) {
+    for (int m = 0; m < 6; m++) vel[6 * k + m] = step.vel[6 * k + m];
+    for (int m = 0; m < 3; m++) disp[3 * k + m] = step.disp[3 * k + m], pin_force[3 * k + m] = step.chain.pin_force(k)[m];
+  }
+  return 1;
+}
+
 /* The linear response (v, omega: 6N) of a fiber, assembled once, to several
    load sets: nrhs sets of forces df (3N each) and torques dtq (3N each), no
    flow; the first load set f, t is the one the chain is assembled with

@@ -21,7 +21,17 @@
    lambda_{k-1}) - C_k omega_k with M' = (Z_t + K_vv)^-1, a' = M' (Z_t u +
    F), C = M' K_vw, and the segment's torque row gains (K_ww - K_wv C) omega
    + C^T (lambda_k - lambda_{k-1}) = ... - K_wv a': all within the band, so
-   the step stays one banded solve. */
+   the step stays one banded solve.
+
+   A segment may be pinned (fix fiber/grip implicit yes): its point r + d
+   (d = s p) moves at the prescribed velocity w and the segment turns freely
+   about it.  Then v_k = w + [d]x omega_k (M' = 0, a' = w, C = -[d]x), the
+   pin force F_g = (Z_t + K_vv) v + K_vw omega - Z_t u - F - (lambda_k -
+   lambda_k-1) is eliminated, and its torque d x F_g moves into the torque
+   row: (K_ww + K_wv [d]x - [d]x K_vw - [d]x (Z_t + K_vv) [d]x) omega + [d]x
+   (lambda_k - lambda_k-1) = ... + [d]x ((Z_t + K_vv) w - Z_t u - F) - K_wv
+   w.  The pin is exact and still within the band; F_g of the last solve is
+   pin_force.  In the linear response the pinned point stays put (w = 0). */
 #ifndef FIBERLMP_FIBER_CHAIN_SOLVE_H
 #define FIBERLMP_FIBER_CHAIN_SOLVE_H
 
@@ -69,6 +79,9 @@ struct Segment {
   // implicit loads F - K (v, omega) (see above); K is read only if stiff
   bool stiff = false;
   double K[6][6];
+  // pinned: the point r + pin_s p moves at pin_w (see above); ignored if frozen
+  bool pinned = false;
+  double pin_s = 0.0, pin_w[3] = {0.0, 0.0, 0.0};
 
   void set_drag(const FiberDrag::Coefficients &d)
   {
@@ -87,6 +100,7 @@ class Chain {
     n_seg = N;
     mob.resize(9 * N);
     cpl.assign(9 * N, 0.0);
+    turn.assign(9 * N, 0.0);
     const int n = BLOCK * N - 3;
     sys.reset(n, BAND, BAND);
     for (int k = 0; k < N; k++) {
@@ -97,7 +111,8 @@ class Chain {
           const double pp = g.p[r] * g.p[c];
           m[3 * r + c] = g.frozen ? 0.0 : pp / g.zt_par + ((r == c) - pp) / g.zt_perp;
         }
-      if (g.stiff && !g.frozen) stiff_mobility(g, m, &cpl[9 * k]);
+      if (g.pinned && !g.frozen) pin_mobility(g, m, &cpl[9 * k], &turn[9 * k]);
+      else if (g.stiff && !g.frozen) stiff_mobility(g, m, &cpl[9 * k], &turn[9 * k]);
     }
     for (int k = 0; k < N; k++) {
       const Segment &g = s[k];
@@ -117,14 +132,12 @@ class Chain {
             if (k < N - 1) sys.at(o + r, o + 3 + c) = -sk[r][c];
             if (k > 0) sys.at(o + r, o - 3 + c) = -sk[r][c];
           }
-        if (g.stiff) {
-          // (K_ww - K_wv C) omega + C^T (lambda_k - lambda_k-1)
-          const double *C = &cpl[9 * k];
+        if (g.stiff || g.pinned) {
+          // (K_ww - K_wv C) omega + C^T (lambda_k - lambda_k-1), or the pin's terms
+          const double *C = &cpl[9 * k], *W = &turn[9 * k];
           for (int r = 0; r < 3; r++)
             for (int c = 0; c < 3; c++) {
-              double kc = 0.0;
-              for (int m = 0; m < 3; m++) kc += g.K[m][3 + r] * C[3 * m + c];
-              sys.at(o + r, o + c) += g.K[3 + r][3 + c] - kc;
+              sys.at(o + r, o + c) += W[3 * r + c];
               if (k < N - 1) sys.at(o + r, o + 3 + c) += C[3 * c + r];
               if (k > 0) sys.at(o + r, o - 3 + c) -= C[3 * c + r];
             }
@@ -181,20 +194,30 @@ class Chain {
   {
     return apply(s, nullptr, df, dtq, out);
   }
+  // the pin force F_g on segment k (zero unless pinned) of the last velocities()
+  const double *pin_force(int k) const { return &pinf[3 * k]; }
 
  private:
   int n_seg = 0;
   BandedSystem sys;
   std::vector<double> mob, acc;    // M_k (9 per segment), a_k (3 per segment)
   std::vector<double> cpl;         // C_k = M'_k K_vw,k (9 per segment; 0 without K)
+  std::vector<double> turn;        // the torque row's omega terms of K or a pin (9 per segment)
+  std::vector<double> pinf;        // F_g of pinned segments (3 per segment), of the last velocities()
 
-  // M' = (Z_t + K_vv)^-1 into m, C = M' K_vw into cp
-  static void stiff_mobility(const Segment &g, double *m, double *cp)
+  // Z_t + K_vv (K if stiff)
+  static void resistance(const Segment &g, double z[3][3])
   {
-    double z[3][3], zi[3][3];
     for (int r = 0; r < 3; r++)
       for (int c = 0; c < 3; c++)
-        z[r][c] = g.zt_perp * (r == c) + (g.zt_par - g.zt_perp) * g.p[r] * g.p[c] + g.K[r][c];
+        z[r][c] = g.zt_perp * (r == c) + (g.zt_par - g.zt_perp) * g.p[r] * g.p[c] + (g.stiff ? g.K[r][c] : 0.0);
+  }
+
+  // M' = (Z_t + K_vv)^-1 into m, C = M' K_vw into cp, K_ww - K_wv C into tw
+  static void stiff_mobility(const Segment &g, double *m, double *cp, double *tw)
+  {
+    double z[3][3], zi[3][3];
+    resistance(g, z);
     // adjugate over determinant: z is symmetric positive definite
     for (int r = 0; r < 3; r++)
       for (int c = 0; c < 3; c++) {
@@ -208,6 +231,36 @@ class Chain {
       for (int c = 0; c < 3; c++) {
         m[3 * r + c] = zi[r][c];
         cp[3 * r + c] = zi[r][0] * g.K[0][3 + c] + zi[r][1] * g.K[1][3 + c] + zi[r][2] * g.K[2][3 + c];
+      }
+    for (int r = 0; r < 3; r++)
+      for (int c = 0; c < 3; c++) {
+        double kc = 0.0;
+        for (int m = 0; m < 3; m++) kc += g.K[m][3 + r] * cp[3 * m + c];
+        tw[3 * r + c] = g.K[3 + r][3 + c] - kc;
+      }
+  }
+
+  // a pin at d = s p: M' = 0, C = -[d]x, and K_ww + K_wv [d]x - [d]x K_vw - [d]x Z' [d]x into tw
+  static void pin_mobility(const Segment &g, double *m, double *cp, double *tw)
+  {
+    const double d[3] = {g.pin_s * g.p[0], g.pin_s * g.p[1], g.pin_s * g.p[2]};
+    double D[3][3], z[3][3], zd[3][3];
+    FiberMath::skew(d, D);
+    resistance(g, z);
+    for (int r = 0; r < 3; r++)
+      for (int c = 0; c < 3; c++) {
+        zd[r][c] = z[r][0] * D[0][c] + z[r][1] * D[1][c] + z[r][2] * D[2][c];
+        m[3 * r + c] = 0.0;
+        cp[3 * r + c] = -D[r][c];
+      }
+    for (int r = 0; r < 3; r++)
+      for (int c = 0; c < 3; c++) {
+        double t = -(D[r][0] * zd[0][c] + D[r][1] * zd[1][c] + D[r][2] * zd[2][c]);
+        if (g.stiff) {
+          t += g.K[3 + r][3 + c];
+          for (int i = 0; i < 3; i++) t += g.K[3 + r][i] * D[i][c] - D[r][i] * g.K[i][3 + c];
+        }
+        tw[3 * r + c] = t;
       }
   }
 
@@ -224,14 +277,16 @@ class Chain {
         F[c] = flow ? g.f[c] + g.body[c] : df[3 * k + c];
         T[c] = flow ? g.torque[c] : dtq[3 * k + c];
       }
-      if (g.stiff && flow && !g.frozen) {
+      const bool pin = g.pinned && !g.frozen;
+      if (g.stiff && flow && !g.frozen && !pin) {
         // a' = M' (Z_t u + F): M' is not Z_t^-1
         const double pu = g.p[0] * g.u[0] + g.p[1] * g.u[1] + g.p[2] * g.u[2];
         for (int c = 0; c < 3; c++) F[c] += g.zt_perp * g.u[c] + (g.zt_par - g.zt_perp) * pu * g.p[c];
       }
       const bool add_u = flow && !g.stiff;
       for (int r = 0; r < 3; r++)
-        acc[3 * k + r] = g.frozen ? 0.0 : (add_u ? g.u[r] : 0.0) + m[3 * r] * F[0] + m[3 * r + 1] * F[1] + m[3 * r + 2] * F[2];
+        acc[3 * k + r] = g.frozen ? 0.0 : pin ? (flow ? g.pin_w[r] : 0.0)
+            : (add_u ? g.u[r] : 0.0) + m[3 * r] * F[0] + m[3 * r + 1] * F[1] + m[3 * r + 2] * F[2];
       const int o = BLOCK * k;
       if (g.frozen) {
         for (int r = 0; r < 3; r++) x[o + r] = 0.0;
@@ -248,6 +303,14 @@ class Chain {
       } else {
         for (int r = 0; r < 3; r++) x[o + r] = T[r];
       }
+      if (pin) {
+        // d x ((Z_t + K_vv) w - Z_t u - F)
+        double e[3], tq[3];
+        pin_load(g, flow != nullptr, F, e);
+        const double d[3] = {g.pin_s * g.p[0], g.pin_s * g.p[1], g.pin_s * g.p[2]};
+        FiberMath::cross(d, e, tq);
+        for (int r = 0; r < 3; r++) x[o + r] += tq[r];
+      }
       if (g.stiff && !g.frozen)
         for (int r = 0; r < 3; r++)
           for (int c = 0; c < 3; c++) x[o + r] -= g.K[c][3 + r] * acc[3 * k + c];
@@ -258,6 +321,7 @@ class Chain {
       for (int r = 0; r < 3; r++) x[oj + r] = both ? 0.0 : acc[3 * k + r] - acc[3 * (k + 1) + r];
     }
     sys.solve_factored<BAND, BAND>();
+    if (flow) pinf.assign(3 * N, 0.0);
     bool finite = true;
     for (int i = 0; i < sys.size() && finite; i++) finite = std::isfinite(x[i]);
     for (int k = 0; k < N; k++) {
@@ -270,8 +334,40 @@ class Chain {
             (C[3 * r] * w[0] + C[3 * r + 1] * w[1] + C[3 * r + 2] * w[2]);
         out[6 * k + 3 + r] = w[r];
       }
+      const Segment &g = s[k];
+      if (flow && g.pinned && !g.frozen) {
+        // F_g = (Z_t + K_vv) v + K_vw omega - Z_t u - F - (lambda_k - lambda_k-1)
+        double F[3], e[3], z[3][3];
+        for (int c = 0; c < 3; c++) F[c] = g.f[c] + g.body[c];
+        pin_load(g, false, F, e);
+        resistance(g, z);
+        const double *v = &out[6 * k];
+        for (int r = 0; r < 3; r++) {
+          double a = e[r] - dl[r];
+          for (int c = 0; c < 3; c++) {
+            const double zt = g.zt_perp * (r == c) + (g.zt_par - g.zt_perp) * g.p[r] * g.p[c];
+            a += z[r][c] * v[c] - zt * g.u[c] + (g.stiff ? g.K[r][3 + c] * w[c] : 0.0);
+          }
+          pinf[3 * k + r] = a;
+        }
+      }
     }
     return finite;
+  }
+
+  // (Z_t + K_vv) w - Z_t u - F with the flow (moving), -F without
+  static void pin_load(const Segment &g, bool moving, const double F[3], double e[3])
+  {
+    double z[3][3];
+    resistance(g, z);
+    for (int r = 0; r < 3; r++) {
+      e[r] = -F[r];
+      if (!moving) continue;
+      for (int c = 0; c < 3; c++) {
+        const double zt = g.zt_perp * (r == c) + (g.zt_par - g.zt_perp) * g.p[r] * g.p[c];
+        e[r] += z[r][c] * g.pin_w[c] - zt * g.u[c];
+      }
+    }
   }
 };
 
@@ -314,7 +410,8 @@ class Step {
 
   /* Advances by vel over dt and restores the joints exactly (rotations cannot
      keep them at finite dt); the correction keeps the mean position, or that
-     of the first frozen segment.  disp gets each segment's displacement;
+     of the first frozen segment, or else puts the point of the first pinned
+     one where its pin velocity takes it.  disp gets each segment's displacement;
      worst_joint / worst_gap how far the step itself opened a joint. */
   void advance(const Segment *s, int N, double dt)
   {
@@ -333,6 +430,8 @@ class Step {
     int anchor = -1;
     for (int k = 0; k < N && anchor < 0; k++)
       if (s[k].frozen) anchor = k;
+    for (int k = 0; k < N && anchor < 0; k++)
+      if (s[k].pinned) anchor = k;
     worst_joint = -1;
     worst_gap = 0.0;
     for (int c = 0; c < 3; c++) rp[c] = 0.0;
@@ -350,8 +449,13 @@ class Step {
     }
     double shift[3] = {0.0, 0.0, 0.0};
     for (int c = 0; c < 3; c++) {
-      if (anchor >= 0)
+      if (anchor >= 0 && s[anchor].frozen)
         shift[c] = rn[3 * anchor + c] - rp[3 * anchor + c];
+      else if (anchor >= 0)
+        // the pinned point lands where its velocity takes it, r + s p + w dt (the
+        // centre's v dt would miss it by the turn of the arm, s (p' - p) - dt omega x s p)
+        shift[c] = s[anchor].r[c] + s[anchor].pin_s * (s[anchor].p[c] - pn[3 * anchor + c]) +
+            dt * s[anchor].pin_w[c] - rp[3 * anchor + c];
       else
         for (int k = 0; k < N; k++) shift[c] += (rn[3 * k + c] - rp[3 * k + c]) / N;
     }

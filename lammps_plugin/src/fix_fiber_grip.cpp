@@ -19,14 +19,14 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 using namespace FiberMath;
 
-// fix ID group fiber/grip dim X1 X2 u_p
+// fix ID group fiber/grip dim X1 X2 u_p [implicit yes|no]
 FixFiberGrip::FixFiberGrip(LAMMPS *lmp, int narg, char **arg) :
-    FixPerAtomState(lmp, narg, arg, NGRIP), dim(0), speed(0.0), disp(0.0), gripped(0), eta(0.0), a_over_l(1.0),
-    hl_index(-1)
+    FixPerAtomState(lmp, narg, arg, NGRIP), dim(0), speed(0.0), disp(0.0), gripped(0), implicit(0), eta(0.0),
+    a_over_l(1.0), hl_index(-1), summed(true)
 {
-  if (narg != 7)
-    error->all(FLERR, "fix fiber/grip {}: expected 'fix ID group fiber/grip x|y|z X1 X2 u_p', got {} arguments",
-               id, narg - 3);
+  if (narg != 7 && narg != 9)
+    error->all(FLERR, "fix fiber/grip {}: expected 'fix ID group fiber/grip x|y|z X1 X2 u_p [implicit yes|no]', "
+               "got {} arguments", id, narg - 3);
   const std::string d = arg[3];
   if (d != "x" && d != "y" && d != "z")
     error->all(FLERR, "fix fiber/grip {}: direction must be x, y or z, got '{}'", id, d);
@@ -40,8 +40,13 @@ FixFiberGrip::FixFiberGrip(LAMMPS *lmp, int narg, char **arg) :
     error->all(FLERR, "fix fiber/grip {}: planes {} {} outside the box [{}, {}] in {}", id, plane[0], plane[1],
                domain->boxlo[dim], domain->boxhi[dim], d);
   if (!std::isfinite(speed)) error->all(FLERR, "fix fiber/grip {}: u_p must be finite, got {}", id, speed);
+  if (narg == 9) {
+    if (std::string(arg[7]) != "implicit")
+      error->all(FLERR, "fix fiber/grip {}: unknown keyword '{}' (known: implicit)", id, arg[7]);
+    implicit = utils::logical(FLERR, arg[8], false, lmp);
+  }
 
-  for (double &s : sums) s = 0.0;
+  for (int k = 0; k < 4; k++) local[k] = sums[k] = 0.0;
   vector_flag = 1;
   size_vector = 6;
   global_freq = 1;
@@ -50,7 +55,7 @@ FixFiberGrip::FixFiberGrip(LAMMPS *lmp, int narg, char **arg) :
   start_state();
 }
 
-int FixFiberGrip::setmask() { return INITIAL_INTEGRATE | POST_FORCE; }
+int FixFiberGrip::setmask() { return INITIAL_INTEGRATE | (implicit ? 0 : POST_FORCE); }
 
 void FixFiberGrip::init()
 {
@@ -61,9 +66,15 @@ void FixFiberGrip::init()
   if (hl_index < 0 || flag != 1 || cols != 0)
     error->all(FLERR, "fix fiber/grip {} needs per-atom segment half-lengths d_hl (fix property/atom)", id);
   // the drive uses the segments' own drag, as fix fiber/stokes computes it
+  // (implicit: the pins must be known when fix fiber/stokes's setup solves, so it comes after)
   const FixFiberStokes *stokes = nullptr;
-  for (auto *ifix : modify->get_fix_list())
-    if (!stokes) stokes = dynamic_cast<FixFiberStokes *>(ifix);
+  bool after = false;
+  for (auto *ifix : modify->get_fix_list()) {
+    if (ifix == this) after = true;
+    if (!stokes && (stokes = dynamic_cast<FixFiberStokes *>(ifix)) && !after && implicit)
+      error->all(FLERR, "fix fiber/grip {}: 'implicit yes' needs fix fiber/stokes {} defined after it", id,
+                 stokes->id);
+  }
   if (!stokes) error->all(FLERR, "fix fiber/grip {} needs fix fiber/stokes (defined after it)", id);
   eta = stokes->viscosity();
   a_over_l = stokes->semiaxis();
@@ -105,10 +116,26 @@ void FixFiberGrip::find_crossing()
 void FixFiberGrip::setup(int vflag)
 {
   if (!gripped) find_crossing();
-  post_force(vflag);
+  if (!implicit) post_force(vflag);
 }
 
 void FixFiberGrip::initial_integrate(int) { disp += speed * update->dt; }
+
+// gripped local atom i: its axis p, the arm d from its centre to the point, and the
+// velocity w that brings the point to its place on the path at the end of the step
+void FixFiberGrip::point_velocity(int i, double p[3], double d[3], double w[3]) const
+{
+  const double dt = update->dt;
+  double delta[3];
+  quat_axis(atom->quat[i], p);
+  for (int k = 0; k < 3; k++) {
+    d[k] = state[i][1] * p[k];
+    delta[k] = state[i][2 + k] - atom->x[i][k] - d[k];
+  }
+  delta[dim] += state[i][0] * (disp + speed * dt);
+  domain->minimum_image(FLERR, delta);
+  for (int k = 0; k < 3; k++) w[k] = delta[k] / dt;
+}
 
 // the force that, with the forces already on the segment, would bring each
 // gripped point to its next position in one step if the segment were free;
@@ -116,22 +143,13 @@ void FixFiberGrip::initial_integrate(int) { disp += speed * update->dt; }
 // following steps
 void FixFiberGrip::post_force(int)
 {
-  double **x = atom->x, **quat = atom->quat, **f = atom->f, **torque = atom->torque;
+  double **f = atom->f, **torque = atom->torque;
   const double *radius = atom->radius, *hl = atom->dvector[hl_index];
-  const double dt = update->dt;
-  double local[4] = {0.0, 0.0, 0.0, 0.0};
+  clear_pin_forces();
   for (int i = 0; i < atom->nlocal; i++) {
-    const double side = state[i][0];
-    if (side == 0.0) continue;
-    double p[3], d[3], delta[3], w[3], F[3], t[3];
-    quat_axis(quat[i], p);
-    for (int k = 0; k < 3; k++) {
-      d[k] = state[i][1] * p[k];
-      delta[k] = state[i][2 + k] - x[i][k] - d[k];
-    }
-    delta[dim] += side * (disp + speed * dt);
-    domain->minimum_image(FLERR, delta);
-    for (int k = 0; k < 3; k++) w[k] = delta[k] / dt;
+    if (state[i][0] == 0.0) continue;
+    double p[3], d[3], w[3], F[3], t[3];
+    point_velocity(i, p, d, w);
     const auto z = GripDrive::spheroid_drag(eta, a_over_l * hl[i], radius[i]);
     GripDrive::point_force(z, p, d, w, f[i], torque[i], F);
     cross(d, F, t);
@@ -139,17 +157,52 @@ void FixFiberGrip::post_force(int)
       f[i][k] += F[k];
       torque[i][k] += t[k];
     }
-    const int s = side > 0.0 ? 0 : 1;
-    local[s] += F[dim];
-    local[2 + s] += 1.0;
+    add_pin_force(i, F);
   }
-  MPI_Allreduce(local, sums, 4, MPI_DOUBLE, MPI_SUM, world);
+}
+
+// the pin of owned atom i: gripped (0 or 1), its axial coordinate, the point's velocity
+void FixFiberGrip::pin_fields(int i, double *b) const
+{
+  for (int k = 0; k < NPIN; k++) b[k] = 0.0;
+  if (state[i][0] == 0.0) return;
+  double p[3], d[3];
+  point_velocity(i, p, d, b + 2);
+  b[0] = 1.0;
+  b[1] = state[i][1];
+}
+
+// the pin of pin_fields on the segment g (its velocity is the same in every frame)
+void FixFiberGrip::set_pin(const double *b, FiberChain::Segment &g)
+{
+  g.pinned = b[0] != 0.0;
+  g.pin_s = b[1];
+  for (int k = 0; k < 3; k++) g.pin_w[k] = b[2 + k];
+}
+
+void FixFiberGrip::clear_pin_forces()
+{
+  for (double &s : local) s = 0.0;
+  summed = false;
+}
+
+void FixFiberGrip::add_pin_force(int i, const double F[3])
+{
+  if (state[i][0] == 0.0) return;
+  const int s = state[i][0] > 0.0 ? 0 : 1;
+  local[s] += F[dim];
+  local[2 + s] += 1.0;
 }
 
 // 1: tensile force (F+ - F-)/2, 2: force of the + grips along the axis,
 // 3: of the - grips, 4: distance between the grips, 5, 6: gripped segments + and -
 double FixFiberGrip::compute_vector(int i)
 {
+  // the forces' sum over ranks once they are asked for (every rank asks, as for thermo)
+  if (!summed) {
+    MPI_Allreduce(local, sums, 4, MPI_DOUBLE, MPI_SUM, world);
+    summed = true;
+  }
   switch (i) {
     case 0: return 0.5 * (sums[0] - sums[1]);
     case 1: return sums[0];

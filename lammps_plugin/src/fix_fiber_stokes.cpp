@@ -9,6 +9,7 @@
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
+#include "fix_fiber_grip.h"
 #include "fix_fiber_wall.h"
 #include "force.h"
 #include "group.h"
@@ -35,7 +36,7 @@ using namespace FiberMath;
 
 enum { COMM_JTYPE, COMM_VEC };
 // per slot of the gather: tag, x, quat, f, torque, hl, radius, frozen, joint type
-static constexpr int NSEG = 18;    // then one code per implicit wall (FixFiberWall::segment_code)
+static constexpr int NSEG = 18;    // then one code per implicit wall (FixFiberWall::segment_code), an implicit grip's pin
 // passes of Newton and stick/slip updates in one implicit contact step (keyword passes)
 static constexpr int MAXPASS = 20;
 // each pass (a Newton step) solves its linear system to this fraction of its starting
@@ -213,6 +214,16 @@ void FixFiberStokes::init()
   for (auto *ifix : modify->get_fix_list()) {
     auto *wall = dynamic_cast<FixFiberWall *>(ifix);
     if (wall && wall->implicit_contacts()) stiff_walls.push_back(wall);
+  }
+  // an implicit grip (fix fiber/grip): one, a segment has one pin at most
+  pin_grip = nullptr;
+  for (auto *ifix : modify->get_fix_list()) {
+    auto *grip = dynamic_cast<FixFiberGrip *>(ifix);
+    if (!grip || !grip->implicit_pins()) continue;
+    if (pin_grip)
+      error->all(FLERR, "fix fiber/stokes: fix fiber/grip {} and {} both have 'implicit yes'; one implicit grip "
+                 "at most", pin_grip->id, grip->id);
+    pin_grip = grip;
   }
   // read_data leaves atom->quat at identity: take the orientations of the
   // Segments section here, before setup computes forces with them; after a
@@ -614,10 +625,15 @@ void FixFiberStokes::final_integrate()
   solve_fibers();
   if (contact_implicit) solve_contacts_implicit();
   gret.resize(12 * static_cast<size_t>(gather.nslot()));
+  if (pin_grip) gpin.assign(3 * static_cast<size_t>(gather.nslot()), 0.0);
   for (int w = 0; w < nwork; w++) finish_one(work[w]);
   gather.scatter(12, gret, [&](int i, const double *b) {
     for (int k = 0; k < 12; k++) move[i][k] = b[k];
   });
+  if (pin_grip) {
+    pin_grip->clear_pin_forces();
+    gather.scatter(3, gpin, [&](int i, const double *b) { pin_grip->add_pin_force(i, b); });
+  }
 
   double u[3];
   const double dt = update->dt;
@@ -630,6 +646,12 @@ void FixFiberStokes::final_integrate()
       atom->omega[i][k] = move[i][9 + k];
     }
   }
+}
+
+// values per slot of the gather: NSEG, a code per implicit wall, an implicit grip's pin
+int FixFiberStokes::gather_fields() const
+{
+  return NSEG + static_cast<int>(stiff_walls.size()) + (pin_grip ? FixFiberGrip::NPIN : 0);
 }
 
 void FixFiberStokes::solve_fibers()
@@ -646,7 +668,7 @@ void FixFiberStokes::solve_fibers()
   flow.set(g, c);
   double **x = atom->x, **f = atom->f, **quat = atom->quat, **torque = atom->torque;
   const double *hl = atom->dvector[hl_index], *radius = atom->radius;
-  const int nfield = NSEG + static_cast<int>(stiff_walls.size());
+  const int nfield = gather_fields(), npin = nfield - FixFiberGrip::NPIN;
   gather.gather(nfield, [&](int i, double *b) {
     b[0] = static_cast<double>(atom->tag[i]);
     for (int c = 0; c < 3; c++) b[1 + c] = x[i][c], b[8 + c] = f[i][c], b[11 + c] = torque[i][c];
@@ -656,6 +678,7 @@ void FixFiberStokes::solve_fibers()
     b[16] = frozen_bit && (atom->mask[i] & frozen_bit) ? 1.0 : 0.0;
     b[17] = jtype[i];
     for (size_t w = 0; w < stiff_walls.size(); w++) b[NSEG + w] = stiff_walls[w]->segment_code(i);
+    if (pin_grip) pin_grip->pin_fields(i, b + npin);
   }, gseg);
   nwork = static_cast<int>(fiber_mol.size());
   if (static_cast<int>(work.size()) < nwork) work.resize(nwork);
@@ -724,7 +747,7 @@ void FixFiberStokes::solve_one(FiberWork &fw, tagint mol, const int *slots)
   const int N = mol_count[mol];
   const tagint first = mol_first[mol];
   const double dt = update->dt;
-  const int nfield = NSEG + static_cast<int>(stiff_walls.size());
+  const int nfield = gather_fields();
 
   // the fiber unwrapped from its head: each segment where the minimum image of its
   // predecessor puts it, from the owners' positions (gathered in slots)
@@ -760,6 +783,9 @@ void FixFiberStokes::solve_one(FiberWork &fw, tagint mol, const int *slots)
     // implicit walls: their caps' stiffness (fix fiber/wall)
     g.stiff = false;
     for (size_t w = 0; w < stiff_walls.size(); w++) stiff_walls[w]->couple(b[NSEG + w], g, dt);
+    // an implicit grip's pin
+    g.pinned = false;
+    if (pin_grip) FixFiberGrip::set_pin(b + nfield - FixFiberGrip::NPIN, g);
   }
 
   // joint laws at the start of the step: type check and implicit Hessians
@@ -796,6 +822,18 @@ void FixFiberStokes::finish_one(FiberWork &fw)
                fw.mol, step.worst_gap, update->ntimestep,
                contact_implicit && cg_stats[5] > 0.0 ? " (the implicit contacts' Newton iterations did not converge: "
                "the linearly implicit fallback moved it)" : "");
+  }
+  // the pins' forces, of the final velocities (with implicit contacts the velocities of
+  // the fiber's loads with their increments: solved again), on the segments for the stress
+  if (pin_grip && std::any_of(fw.seg.begin(), fw.seg.end(), [](const FiberChain::Segment &g) { return g.pinned; })) {
+    if (contact_implicit) {
+      cgresp.resize(6 * N);
+      step.chain.velocities(step.assembled(fw.seg.data(), order), &flow, cgresp.data());
+    }
+    for (int k = 0; k < N; k++) {
+      const double *F = step.chain.pin_force(k);
+      for (int c = 0; c < 3; c++) fw.seg[k].f[c] += F[c], gpin[3 * fw.idx[k] + c] = F[c];
+    }
   }
   for (int k = 0; k < N; k++) {
     const FiberChain::Segment &g = fw.seg[k];
@@ -1084,7 +1122,8 @@ void FixFiberStokes::solve_contacts_implicit()
         step.now[6 * k + c] += vk - step.vel[6 * k + c];
         step.vel[6 * k + c] = vk;
       }
-      for (int c = 0; c < 3; c++) fw.seg[k].f[c] += ls[j][c];
+      // the torques too: the pins' forces are solved again with these loads (finish_one)
+      for (int c = 0; c < 3; c++) fw.seg[k].f[c] += ls[j][c], fw.seg[k].torque[c] += ls[j][3 + c];
     }
   }
 }

@@ -60,6 +60,11 @@ class FixFiberStokes : public Fix {
   std::vector<const double *> flow_sources;
   // fix fiber/wall with 'implicit yes': their caps' stiffness enters each fiber's step (solve_one)
   std::vector<class FixFiberWall *> stiff_walls;
+  // fix fiber/grip with 'implicit yes': its points pinned in each fiber's step (solve_one),
+  // its pin forces (finish_one) per slot in gpin, returned to the owners
+  class FixFiberGrip *pin_grip = nullptr;
+  std::vector<double> gpin;
+  int gather_fields() const;
   int gravity_flag;
   double gravity[3], drho;
   int frozen_bit;

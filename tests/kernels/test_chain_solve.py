@@ -49,6 +49,21 @@ class Chain:
         assert ok == 1
         return vel.reshape(n, 6), disp.reshape(n, 3), qn.reshape(n, 4)
 
+    def pinned_step(self, f, t, pins, G=np.zeros((3, 3)), c=np.zeros(3), dt=1e-3, order=1):
+        """The step with pins {segment: (s, w)}: velocities, displacements, pin forces."""
+        n = self.n
+        pinned, s, w = np.zeros(n, np.int32), np.zeros(n), np.zeros((n, 3))
+        for k, (sk, wk) in pins.items():
+            pinned[k], s[k], w[k] = 1, sk, wk
+        vel, disp, fg = np.zeros(6 * n), np.zeros(3 * n), np.zeros(3 * n)
+        keep = self._geometry() + [arr(f), arr(t), arr(self.hess), arr(G), arr(c), arr(pinned, ctypes.c_int),
+                                   arr(s), arr(w)]
+        ok = fibercore().fibercore_chain_pinned_step(
+            n, *[k[0] for k in keep[:9]], ctypes.c_double(ETA), keep[9][0], keep[10][0], ctypes.c_double(dt),
+            order, keep[11][0], keep[12][0], keep[13][0], *[arr_out(v) for v in (vel, disp, fg)])
+        assert ok == 1
+        return vel.reshape(n, 6), disp.reshape(n, 3), fg.reshape(n, 3)
+
     def response(self, df, dtq, dt=1e-3):
         n, m = self.n, len(df)
         out = np.zeros(6 * n * m)
@@ -193,3 +208,58 @@ def test_one_factorization_serves_many_load_sets():
     assert abs(a - b) < 1e-12 * np.abs(out).max() * np.abs(loads).max() * n
     # and positive: the mobility of a free chain dissipates
     assert np.sum(loads[2] * out[2]) > 0.0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_a_pinned_segment_alone_needs_the_grip_drive_force(seed):
+    """One free segment pinned at d = s p moving at w, with loads f, t: the pin force
+    is the grip drive's (grip_drive.h: the point mobility M_t - [d]x M_r [d]x inverted),
+    and the point moves at w."""
+    rng = np.random.default_rng(30 + seed)
+    ch = Chain(rng.normal(size=(1, 3)), Rotation.random(random_state=seed).as_quat(scalar_first=True)[None])
+    s, w = rng.uniform(-L, L), rng.normal(size=3)
+    f, t = rng.normal(size=(1, 3)), 0.1 * rng.normal(size=(1, 3))
+    vel, _, fg = ch.pinned_step(f, t, {0: (s, w)})
+    d = s * ch.p[0]
+    np.testing.assert_allclose(vel[0, :3] + np.cross(vel[0, 3:], d), w, rtol=0, atol=1e-13 * np.abs(w).max())
+    D3 = ctypes.c_double * 3
+    F, dr = D3(), (ctypes.c_double * 4)()
+    fibercore().fibercore_grip_force(ctypes.c_double(ETA), ctypes.c_double(L), ctypes.c_double(B), D3(*ch.p[0]),
+                                     D3(*d), D3(*w), D3(*f[0]), D3(*t[0]), F, dr)
+    np.testing.assert_allclose(fg[0], np.array(F[:]), rtol=1e-10, atol=1e-12 * np.abs(fg).max())
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_pinned_points_move_at_their_velocities_and_the_pins_balance_the_fiber(order):
+    """A bent chain with implicit joints pinned at two segments: the pinned points move
+    at their w; with the pin forces F_g at the points the drag balances the loads in
+    force and torque (joints internal); the step puts the first pin's point at
+    r + s p + w dt exactly and closes the joints."""
+    n, dt = 6, 0.05
+    ch = bent(n, 11)
+    rng = np.random.default_rng(12)
+    h = rng.normal(size=(n - 1, 3, 3))
+    ch.hess = np.einsum("kij,klj->kil", h, h)
+    f, t = rng.normal(size=(n, 3)), 0.1 * rng.normal(size=(n, 3))
+    pins = {1: (0.3 * L, rng.normal(size=3)), 4: (-0.6 * L, rng.normal(size=3))}
+    vel, disp, fg = ch.pinned_step(f, t, pins, dt=dt, order=order)
+    v, w = vel[:, :3], vel[:, 3:]
+    if order == 1:
+        for k, (s, wk) in pins.items():
+            np.testing.assert_allclose(v[k] + np.cross(w[k], s * ch.p[k]), wk, atol=1e-12)
+        d = drag()
+        pp = np.einsum("ki,kj->kij", ch.p, ch.p)
+        fd = np.einsum("kij,kj->ki", d.zt_perp * np.eye(3) + (d.zt_par - d.zt_perp) * pp, v)
+        td = np.einsum("kij,kj->ki", d.zr_perp * np.eye(3) + (d.zr_par - d.zr_perp) * pp, w)
+        assert not fg[[0, 2, 3, 5]].any()
+        at = ch.r + np.array([pins[k][0] * ch.p[k] if k in pins else np.zeros(3) for k in range(n)])
+        scale = np.abs(f).sum() + np.abs(fg).sum()
+        np.testing.assert_allclose(fd.sum(0), f.sum(0) + fg.sum(0), atol=1e-11 * scale)
+        np.testing.assert_allclose((np.cross(ch.r, fd) + td).sum(0),
+                                   (np.cross(ch.r, f) + t + np.cross(at, fg)).sum(0), atol=1e-11 * scale)
+    qn = Rotation.from_rotvec(dt * w) * Rotation.from_quat(ch.q[:, [1, 2, 3, 0]])
+    p1 = qn.apply([0.0, 0.0, 1.0])
+    r1 = ch.r + disp
+    s, wk = pins[1]
+    np.testing.assert_allclose(r1[1] + s * p1[1], ch.r[1] + s * ch.p[1] + dt * wk, atol=1e-14)
+    np.testing.assert_allclose(r1[:-1] + L * p1[:-1], r1[1:] - L * p1[1:], atol=1e-14)
