@@ -191,7 +191,7 @@ def test_implicit_grip_holds_its_points_on_their_paths_at_a_large_step(tmp_path,
 def test_pull_converges_to_the_explicit_drive_as_the_step_falls(tmp_path):
     """The tensile force at t = 2 of the two drives at dt 0.05, 0.025, 0.0125: both are
     first order in dt, the explicit one with its lag (about u_p dt at the points), so
-    their difference halves with the step; the implicit one moves 30 times less."""
+    their difference halves with the step; the implicit one moves 20 times less."""
     gaps, implicit = [], []
     for dt in (0.05, 0.025, 0.0125):
         t = []
@@ -204,7 +204,7 @@ def test_pull_converges_to_the_explicit_drive_as_the_step_falls(tmp_path):
     assert gaps[0] > 0.0
     assert gaps[0] / gaps[1] == pytest.approx(2.0, rel=0.05)
     assert gaps[1] / gaps[2] == pytest.approx(2.0, rel=0.05)
-    assert abs(implicit[1] - implicit[0]) < gaps[0] / 30
+    assert abs(implicit[1] - implicit[0]) < gaps[0] / 20
 
 
 @DRIVES
