@@ -100,9 +100,11 @@ def press_steps(scene: HandsheetScene) -> int:
 
 
 def grips(scene: HandsheetScene) -> Grip:
-    """Grips ``grip_inset`` inside the cut edges, at +/- u_p = b."""
+    """Grips ``grip_inset`` inside the cut edges, at +/- u_p = b; with implicit contacts
+    the gripped points are pinned in the implicit step too (an explicit drive beside the
+    implicit contacts opened joints next to the grips at dt 0.01, docs/model.md 7.4)."""
     half, el = 0.5 * scene.sheet.zeta, scene.elongation
-    return Grip("x", -half + el.grip_inset, half - el.grip_inset, scene.fibers.radius)
+    return Grip("x", -half + el.grip_inset, half - el.grip_inset, scene.fibers.radius, scene.contacts.implicit)
 
 
 def pull_steps(scene: HandsheetScene) -> int:

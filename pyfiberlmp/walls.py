@@ -55,12 +55,15 @@ class Wall:
 
 @dataclass(frozen=True)
 class Grip:
-    """Grips at the planes ``x1 < x2`` along ``dim``, driven at ``-u_p`` and ``+u_p``."""
+    """Grips at the planes ``x1 < x2`` along ``dim``, driven at ``-u_p`` and ``+u_p``;
+    ``implicit``: the gripped points pinned in the fibers' implicit step (fix fiber/grip
+    ``implicit yes``), not driven by a force."""
 
     dim: str
     x1: float
     x2: float
     u_p: float
+    implicit: bool = False
 
     def __post_init__(self) -> None:
         check(self.dim in ("x", "y", "z"), "Grip.dim", f"must be x, y or z, got {self.dim!r}")
@@ -68,4 +71,4 @@ class Grip:
 
     def command(self, fix_id: str) -> str:
         return (f"fix {safe_name(fix_id, 'Grip id')} all fiber/grip {self.dim} {num(self.x1)} {num(self.x2)} "
-                f"{num(self.u_p)}")
+                f"{num(self.u_p)}" + (" implicit yes" if self.implicit else ""))

@@ -1,8 +1,9 @@
 """The handsheet kind's two stages, short: a press under the fast load from the
 placement down to a height, then a short pull of that state, on the ranks of
 ``mpirun``; saved for comparison between 1 and 2 ranks (test_handsheet_kind_mpi.py).
-Usage: handsheet_kind_mpi.py OUTDIR"""
+Usage: handsheet_kind_mpi.py OUTDIR [implicit] (implicit: the segment contacts, and so the grips)"""
 import contextlib
+import copy
 import sys
 from pathlib import Path
 
@@ -26,11 +27,15 @@ SCENE = {
 }
 
 
-def main(out: Path) -> None:
+def main(out: Path, implicit: bool) -> None:
     comm = MPI.COMM_WORLD
     size = comm.Get_size()
-    scene = parse_scene(SCENE)
-    folder = out / f"np{size}"
+    spec = copy.deepcopy(SCENE)
+    if implicit:
+        spec["contacts"]["scheme"] = "implicit"
+    scene = parse_scene(spec)
+    tag = f"{size}{'-implicit' if implicit else ''}"
+    folder = out / f"np{tag}"
     if comm.Get_rank() == 0:
         folder.mkdir(parents=True, exist_ok=True)
     comm.Barrier()
@@ -41,10 +46,10 @@ def main(out: Path) -> None:
         rest = former.fast_stage()
         pull = elongate(scene, files, deck, rest, comm)
     if comm.Get_rank() == 0:
-        np.savez(out / f"kind-{size}.npz", samples=rest.samples, x=rest.segments["x"], q=rest.segments["quat"],
+        np.savez(out / f"kind-{tag}.npz", samples=rest.samples, x=rest.segments["x"], q=rest.segments["quat"],
                  contacts=rest.contacts, gaps=[rest.min_gap_screen, rest.min_gap_piston], strain=pull.strain,
                  tension=pull.tension, pulled_contacts=pull.contacts, cut_x=pull.cut_x)
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]))
+    main(Path(sys.argv[1]), sys.argv[2:] == ["implicit"])

@@ -11,16 +11,19 @@ import pytest
 HERE = Path(__file__).resolve().parent
 
 
-def run(ranks: int, out: Path) -> dict:
+def run(ranks: int, out: Path, implicit: bool) -> dict:
     mpirun = Path(sys.executable).parent / "mpirun"
-    subprocess.run([str(mpirun), "-np", str(ranks), sys.executable, str(HERE / "handsheet_kind_mpi.py"), str(out)],
-                   check=True, timeout=300, capture_output=True)
-    return dict(np.load(out / f"kind-{ranks}.npz"))
+    subprocess.run([str(mpirun), "-np", str(ranks), sys.executable, str(HERE / "handsheet_kind_mpi.py"), str(out)]
+                   + (["implicit"] if implicit else []), check=True, timeout=300, capture_output=True)
+    return dict(np.load(out / f"kind-{ranks}{'-implicit' if implicit else ''}.npz"))
 
 
 @pytest.mark.mpi
-def test_one_and_two_ranks_press_and_pull_alike(tmp_path):
-    a, b = run(1, tmp_path), run(2, tmp_path)
+@pytest.mark.parametrize("implicit", [False, True], ids=["explicit", "implicit"])
+def test_one_and_two_ranks_press_and_pull_alike(tmp_path, implicit):
+    """Also with implicit contacts, where the pull's grips are implicit too (pinned points
+    in the contact iterations, pin forces solved again on the fibers' ranks)."""
+    a, b = run(1, tmp_path, implicit), run(2, tmp_path, implicit)
     assert a["samples"][-1, 1] < a["samples"][0, 1] < 3.0      # the piston came down
     assert len(a["samples"]) == len(b["samples"]) and int(a["contacts"]) == int(b["contacts"])
     assert np.abs(a["samples"] - b["samples"]).max() < 1e-9

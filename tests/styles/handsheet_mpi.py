@@ -1,6 +1,7 @@
 """A short handsheet run, pressing then pulling, saved for comparison between
 1 and 2 MPI ranks (test_handsheet_mpi.py).  Usage: handsheet_mpi.py OUTDIR [implicit]
-(implicit: the walls' contacts in the fibers' step, fix fiber/wall 'implicit yes')"""
+(implicit: the walls' contacts in the fibers' step, fix fiber/wall 'implicit yes', and the
+grips' points pinned there, fix fiber/grip 'implicit yes')"""
 import sys
 from pathlib import Path
 
@@ -46,7 +47,7 @@ def main(out: Path, implicit: bool) -> None:
                        f"fix piston all fiber/wall zhi {zp!r} {LAW_TEXT} {FRICTION}{walls}",
                        "fix dyn all fiber/stokes 1.0", "run 0 post no"])
     cut = cut_cell(lmp, 6.0, (-1.5, 1.5), comm)
-    lmp.commands_list(["unfix dyn", "fix grip all fiber/grip x -1.5 1.5 0.02", "fix dyn all fiber/stokes 1.0",
+    lmp.commands_list(["unfix dyn", f"fix grip all fiber/grip x -1.5 1.5 0.02{walls}", "fix dyn all fiber/stokes 1.0",
                        "run 500"])
     owned = comm.allgather(lmp.extract_global("nlocal"))
     x = np.array(lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)

@@ -22,7 +22,8 @@ def run(ranks: int, out: Path, implicit: bool) -> dict:
 @pytest.mark.parametrize("implicit", [False, True])
 def test_one_and_two_ranks_agree(tmp_path, implicit):
     """Also with implicit walls, whose stiffness fix fiber/stokes takes for ghost
-    images of segments too, and the piston's Newton step summed over the ranks."""
+    images of segments too, the piston's Newton step summed over the ranks, and
+    implicit grips (pins gathered with the fibers, pin forces returned to the owners)."""
     a, b = run(1, tmp_path, implicit), run(2, tmp_path, implicit)
     assert min(b["owned"]) > 0                        # both ranks hold segments
     assert int(b["moved"]) > 0                        # and segments moved between them
