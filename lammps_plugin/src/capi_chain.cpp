@@ -77,18 +77,25 @@ int fibercore_chain_step(int N, const double *r, const double *q, const double *
 
 /* The step of fibercore_chain_step with pins (fix fiber/grip implicit yes):
    segment k with pinned[k] != 0 has its point r + pin_s[k] p moving at
-   pin_w (3 per segment); the velocities vel (6N), displacements disp (3N)
-   and the pin forces pin_force (3N, zero on unpinned segments) of the
-   velocities.  Returns 1, or 0 if singular or not finite. */
+   pin_w (3 per segment); K (36 per segment, row-major, or null): the
+   implicit loads F - K (v, omega) of a wall, on segments with a nonzero
+   block.  The velocities vel (6N), displacements disp (3N) and the pin
+   forces pin_force (3N, zero on unpinned segments) of the velocities.
+   Returns 1, or 0 if singular or not finite. */
 int fibercore_chain_pinned_step(int N, const double *r, const double *q, const double *l, const double *a,
                                 const double *b, const int *frozen, const double *f, const double *t,
                                 const double *hess, double eta, const double G[9], const double c[3],
                                 double dt, int order, const int *pinned, const double *pin_s,
-                                const double *pin_w, double *vel, double *disp, double *pin_force)
+                                const double *pin_w, const double *K, double *vel, double *disp,
+                                double *pin_force)
 {
   const auto flow = make_flow(G, c);
   auto s = segments(N, r, q, l, a, b, frozen, f, t, eta, flow);
   for (int k = 0; k < N; k++) {
+    for (int m = 0; m < 36 && K; m++) {
+      s[k].K[m / 6][m % 6] = K[36 * k + m];
+      s[k].stiff = s[k].stiff || K[36 * k + m] != 0.0;
+    }
     s[k].pinned = pinned[k] != 0;
     s[k].pin_s = pin_s[k];
     for (int m = 0; m < 3; m++) s[k].pin_w[m] = pin_w[3 * k + m];

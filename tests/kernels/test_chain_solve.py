@@ -49,18 +49,19 @@ class Chain:
         assert ok == 1
         return vel.reshape(n, 6), disp.reshape(n, 3), qn.reshape(n, 4)
 
-    def pinned_step(self, f, t, pins, G=np.zeros((3, 3)), c=np.zeros(3), dt=1e-3, order=1):
-        """The step with pins {segment: (s, w)}: velocities, displacements, pin forces."""
+    def pinned_step(self, f, t, pins, G=np.zeros((3, 3)), c=np.zeros(3), dt=1e-3, order=1, K=None):
+        """The step with pins {segment: (s, w)} (and wall stiffnesses K, (N, 6, 6)):
+        velocities, displacements, pin forces."""
         n = self.n
         pinned, s, w = np.zeros(n, np.int32), np.zeros(n), np.zeros((n, 3))
         for k, (sk, wk) in pins.items():
             pinned[k], s[k], w[k] = 1, sk, wk
         vel, disp, fg = np.zeros(6 * n), np.zeros(3 * n), np.zeros(3 * n)
         keep = self._geometry() + [arr(f), arr(t), arr(self.hess), arr(G), arr(c), arr(pinned, ctypes.c_int),
-                                   arr(s), arr(w)]
+                                   arr(s), arr(w), arr(np.zeros((n, 6, 6)) if K is None else K)]
         ok = fibercore().fibercore_chain_pinned_step(
             n, *[k[0] for k in keep[:9]], ctypes.c_double(ETA), keep[9][0], keep[10][0], ctypes.c_double(dt),
-            order, keep[11][0], keep[12][0], keep[13][0], *[arr_out(v) for v in (vel, disp, fg)])
+            order, keep[11][0], keep[12][0], keep[13][0], keep[14][0], *[arr_out(v) for v in (vel, disp, fg)])
         assert ok == 1
         return vel.reshape(n, 6), disp.reshape(n, 3), fg.reshape(n, 3)
 
@@ -229,12 +230,13 @@ def test_a_pinned_segment_alone_needs_the_grip_drive_force(seed):
     np.testing.assert_allclose(fg[0], np.array(F[:]), rtol=1e-10, atol=1e-12 * np.abs(fg).max())
 
 
-@pytest.mark.parametrize("order", [1, 2])
-def test_pinned_points_move_at_their_velocities_and_the_pins_balance_the_fiber(order):
-    """A bent chain with implicit joints pinned at two segments: the pinned points move
-    at their w; with the pin forces F_g at the points the drag balances the loads in
-    force and torque (joints internal); the step puts the first pin's point at
-    r + s p + w dt exactly and closes the joints."""
+@pytest.mark.parametrize("order,walls", [(1, False), (1, True), (2, False)])
+def test_pinned_points_move_at_their_velocities_and_the_pins_balance_the_fiber(order, walls):
+    """A bent chain with implicit joints pinned at two segments (with walls: implicit
+    wall stiffnesses K on a pinned and a free segment): the pinned points move at their
+    w; with the pin forces F_g at the points the drag and the walls' -K V balance the
+    loads in force and torque (joints internal); the step puts the first pin's point
+    at r + s p + w dt exactly and closes the joints."""
     n, dt = 6, 0.05
     ch = bent(n, 11)
     rng = np.random.default_rng(12)
@@ -242,8 +244,14 @@ def test_pinned_points_move_at_their_velocities_and_the_pins_balance_the_fiber(o
     ch.hess = np.einsum("kij,klj->kil", h, h)
     f, t = rng.normal(size=(n, 3)), 0.1 * rng.normal(size=(n, 3))
     pins = {1: (0.3 * L, rng.normal(size=3)), 4: (-0.6 * L, rng.normal(size=3))}
-    vel, disp, fg = ch.pinned_step(f, t, pins, dt=dt, order=order)
+    K = np.zeros((n, 6, 6))
+    if walls:
+        for k in (1, 2):
+            j = rng.normal(size=(6, 2))
+            K[k] = 50.0 * drag().zt_perp * j @ j.T          # symmetric positive semi-definite, as a wall's
+    vel, disp, fg = ch.pinned_step(f, t, pins, dt=dt, order=order, K=K)
     v, w = vel[:, :3], vel[:, 3:]
+    kv = np.einsum("kij,kj->ki", K, vel)                    # the walls' loads are -K V
     if order == 1:
         for k, (s, wk) in pins.items():
             np.testing.assert_allclose(v[k] + np.cross(w[k], s * ch.p[k]), wk, atol=1e-12)
@@ -253,7 +261,8 @@ def test_pinned_points_move_at_their_velocities_and_the_pins_balance_the_fiber(o
         td = np.einsum("kij,kj->ki", d.zr_perp * np.eye(3) + (d.zr_par - d.zr_perp) * pp, w)
         assert not fg[[0, 2, 3, 5]].any()
         at = ch.r + np.array([pins[k][0] * ch.p[k] if k in pins else np.zeros(3) for k in range(n)])
-        scale = np.abs(f).sum() + np.abs(fg).sum()
+        scale = np.abs(f).sum() + np.abs(fg).sum() + np.abs(kv).sum()
+        fd, td = fd + kv[:, :3], td + kv[:, 3:]
         np.testing.assert_allclose(fd.sum(0), f.sum(0) + fg.sum(0), atol=1e-11 * scale)
         np.testing.assert_allclose((np.cross(ch.r, fd) + td).sum(0),
                                    (np.cross(ch.r, f) + t + np.cross(at, fg)).sum(0), atol=1e-11 * scale)
