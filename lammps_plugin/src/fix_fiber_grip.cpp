@@ -13,7 +13,9 @@
 #include "fiber_math.h"
 #include "grip_drive.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
@@ -110,7 +112,25 @@ void FixFiberGrip::find_crossing()
     if (count[side] == 0)
       error->all(FLERR, "fix fiber/grip {}: no segment of group {} crosses the plane {} = {}", id,
                  group->names[igroup], "xyz"[dim], plane[side]);
+  if (implicit) refuse_fibers_at_both_planes();
   gripped = 1;
+}
+
+// pinned at both planes, an inextensible fiber's points cannot move apart once the
+// chain between them is straight (the explicit drive lets such points lag instead)
+void FixFiberGrip::refuse_fibers_at_both_planes()
+{
+  tagint maxmol = 0, allmax;
+  for (int i = 0; i < atom->nlocal; i++) maxmol = std::max(maxmol, atom->molecule[i]);
+  MPI_Allreduce(&maxmol, &allmax, 1, MPI_LMP_TAGINT, MPI_MAX, world);
+  std::vector<int> held(allmax + 1, 0), allheld(allmax + 1);
+  for (int i = 0; i < atom->nlocal; i++)
+    if (state[i][0] != 0.0) held[atom->molecule[i]] |= state[i][0] > 0.0 ? 2 : 1;
+  MPI_Allreduce(held.data(), allheld.data(), static_cast<int>(held.size()), MPI_INT, MPI_BOR, world);
+  for (tagint m = 1; m <= allmax; m++)
+    if (allheld[m] == 3)
+      error->all(FLERR, "fix fiber/grip {}: fiber {} crosses both planes; with 'implicit yes' its points "
+                 "could not move apart once it is straight: move the planes further apart than its length", id, m);
 }
 
 void FixFiberGrip::setup(int vflag)

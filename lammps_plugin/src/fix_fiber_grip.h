@@ -55,6 +55,7 @@ class FixFiberGrip : public FixPerAtomState {
   bool summed;
 
   void find_crossing();
+  void refuse_fibers_at_both_planes();
   void point_velocity(int i, double p[3], double d[3], double w[3]) const;
 };
 

@@ -42,12 +42,12 @@ def main(out: Path, implicit: bool) -> None:
     moved = comm.allreduce(len(first ^ set(local_ids(lmp))))
     zp = lmp.extract_fix("piston", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 0)
     # elongation: the piston held where it came to, the cell cut across x (by LAMMPS
-    # commands, the fibers split between the ranks), grips at x = +-1.5
+    # commands, the fibers split between the ranks), grips at x = +-2.2 (further apart than a fiber is long)
     lmp.commands_list(["unfix dyn", "unfix piston",
                        f"fix piston all fiber/wall zhi {zp!r} {LAW_TEXT} {FRICTION}{walls}",
                        "fix dyn all fiber/stokes 1.0", "run 0 post no"])
-    cut = cut_cell(lmp, 6.0, (-1.5, 1.5), comm)
-    lmp.commands_list(["unfix dyn", f"fix grip all fiber/grip x -1.5 1.5 0.02{walls}", "fix dyn all fiber/stokes 1.0",
+    cut = cut_cell(lmp, 6.0, (-2.2, 2.2), comm)
+    lmp.commands_list(["unfix dyn", f"fix grip all fiber/grip x -2.2 2.2 0.02{walls}", "fix dyn all fiber/stokes 1.0",
                        "run 500"])
     owned = comm.allgather(lmp.extract_global("nlocal"))
     x = np.array(lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)

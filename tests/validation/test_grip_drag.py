@@ -253,3 +253,14 @@ def test_no_segment_at_a_grip_plane(tmp_path):
     with pytest.raises(Exception, match=re.escape("fix fiber/grip grip: no segment of group all crosses the "
                                                   "plane x = -2")):
         lmp.command("run 0")
+
+
+def test_implicit_grip_refuses_a_fiber_across_both_planes(tmp_path):
+    """A straight fiber 5 long across planes 4 apart: pinned at both, its points could
+    not move apart (the explicit drive lets them lag)."""
+    fibers = [straight(5, L_SEG, B, direction=(1.0, 0.0, 0.0), centre=(0.1, 1.0, 0.0))]
+    lmp = make_lammps(tmp_path, fibers, [JointType(1.0, 0.67)], Dynamics(eta=1.0, dt=0.05, ghost_cutoff=6.0),
+                      BOX, forces=[GRIP + " implicit yes"])
+    with pytest.raises(Exception, match=re.escape("fix fiber/grip grip: fiber 1 crosses both planes; with "
+                                                  "'implicit yes' its points could not move apart")):
+        lmp.command("run 0")
