@@ -318,6 +318,10 @@ void FixFiberWall::write_restart(FILE *fp)
 
 void FixFiberWall::restart(char *buf)
 {
+  // LAMMPS hands a restart's state to any fix of the same ID and style: a plane held
+  // where a piston was (the handsheet's pull) keeps its own position, at rest, instead
+  // of the piston's speed and plug flow
+  if (!piston) return;
   const auto *list = reinterpret_cast<double *>(buf);
   coord = list[0];
   speed = list[1];

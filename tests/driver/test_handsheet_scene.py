@@ -395,3 +395,53 @@ def test_a_press_continued_from_its_kept_state_is_the_same_press(tmp_path):
                                    rest.samples[-1, 3]], rel=1e-12, abs=1e-14)
     assert np.abs(seg["x"] - rest.segments["x"]).max() < 1e-13
     assert np.abs(seg["quat"] - rest.segments["quat"]).max() < 1e-13
+
+
+def test_a_pull_continued_from_its_kept_state_is_the_same_pull(tmp_path):
+    """With implicit contacts, walls and grips: the last span of the pull run again from
+    the state kept before it (what a halving reruns from) ends where the pull ended (the
+    tensile force, every segment).  The first instance of the pull, from the formation's
+    restart, held its top plane moving at the piston's last speed with its plug flow
+    until fix fiber/wall stopped handing a piston's state to a plane."""
+    import contextlib
+    import dataclasses
+    import importlib.util
+    from pyfiberlmp import lammps_instance
+    from pyfiberlmp.handsheet import CONTACT_ROWS, Former, build, elongate, grips, segments_of, vector
+    from pyfiberlmp.results import RunFiles
+    from pyfiberlmp.walls import Wall
+    spec = importlib.util.spec_from_file_location("kind_mpi", Path(__file__).with_name("handsheet_kind_mpi.py"))
+    kind = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(kind)
+    sc = copy.deepcopy(kind.SCENE)
+    sc["contacts"]["scheme"] = "implicit"
+    scene = parse_scene(sc)
+    el, c, fr = scene.elongation, scene.contacts, scene.formation
+    grip = grips(scene)
+    assert grip.implicit and grip.command("grip").endswith(" implicit yes")
+    with contextlib.chdir(tmp_path):
+        files = RunFiles(Path(), "k")
+        deck = build(scene, files)
+        rest = Former(scene, files, deck).fast_stage()
+        pull = elongate(scene, files, deck, rest)
+        spans = len(pull.strain) - 1
+        assert spans >= 2
+        forces = [Wall("zlo", 0.0, c, fr.wall_friction, implicit=fr.implicit_walls).command("screen"),
+                  Wall("zhi", rest.z_piston, c, fr.wall_friction, implicit=fr.implicit_walls).command("piston"),
+                  grip.command("grip")]
+        pulled = dataclasses.replace(deck, dynamics=dataclasses.replace(deck.dynamics, dt=el.dt))
+        states = []
+        for restart, steps in ((pull.restart, 0), (f"k.elongation.span-{(spans - 1) % 2}.restart", el.sample_steps)):
+            lmp = lammps_instance("-log", "none", "-screen", "none", "-nocite")
+            try:
+                lmp.commands_list(pulled.setup_commands(restart, forces=forces) + [CONTACT_ROWS, f"timestep {el.dt!r}"])
+                lmp.command(f"run {steps}")
+                states.append((vector(lmp, "grip", 0), vector(lmp, "grip", 3), segments_of(lmp)))
+            finally:
+                lmp.close()
+    (t_end, sep_end, end), (t_again, sep_again, again) = states
+    assert t_end == pytest.approx(pull.tension[-1], rel=1e-10)
+    assert t_again == pytest.approx(pull.tension[-1], rel=1e-10)
+    assert sep_again == pytest.approx(sep_end, rel=1e-14)
+    assert np.abs(again["x"] - end["x"]).max() < 1e-12
+    assert np.abs(again["quat"] - end["quat"]).max() < 1e-12
