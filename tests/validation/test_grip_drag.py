@@ -264,3 +264,14 @@ def test_implicit_grip_refuses_a_fiber_across_both_planes(tmp_path):
     with pytest.raises(Exception, match=re.escape("fix fiber/grip grip: fiber 1 crosses both planes; with "
                                                   "'implicit yes' its points could not move apart")):
         lmp.command("run 0")
+
+
+def test_implicit_grip_needs_fix_fiber_stokes_after_it(tmp_path):
+    """Its pins must be known when fix fiber/stokes's setup solves the first step."""
+    fibers = [straight(3, L_SEG, B, direction=(1.0, 0.0, 0.0), centre=(X + 0.2, 0.0, 0.0)),
+              straight(3, L_SEG, B, direction=(1.0, 0.0, 0.0), centre=(-X - 0.2, 1.0, 0.0))]
+    lmp = make_lammps(tmp_path, fibers, [JointType(1.0, 0.67)], Dynamics(eta=1.0, dt=0.05, ghost_cutoff=6.0), BOX)
+    lmp.command(GRIP + " implicit yes")
+    with pytest.raises(Exception, match=re.escape("fix fiber/grip grip: 'implicit yes' needs fix fiber/stokes dyn "
+                                                  "defined after it")):
+        lmp.command("run 0")
