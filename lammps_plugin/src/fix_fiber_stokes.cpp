@@ -63,7 +63,7 @@ FixFiberStokes::FixFiberStokes(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), eta(0.0), a_over_l(1.0), implicit(1), order(2), gravity_flag(0), drho(0.0),
     frozen_bit(0), hl_index(-1), nmax(0), move(nullptr), jtype(nullptr),
     comm_mode(COMM_VEC), gather(world), ghost_copies(world), nwork(0), contact_implicit(0), cg_maxiter(500),
-    cg_maxpass(MAXPASS), cg_iterations(0), cg_tol(1e-6), cpair(nullptr), kry{}, commvec(nullptr)
+    cg_maxpass(MAXPASS), cg_iterations(0), cg_tol(1e-6), kry{}, commvec(nullptr)
 {
   if (narg < 4)
     error->all(FLERR, "fix fiber/stokes: expected 'fix ID group fiber/stokes eta0 [keyword value ...]'");
@@ -906,9 +906,8 @@ static inline void link_base(const PairFiberContact::Link &lk, double r, double 
 // implicit contacts need pair fiber/contact's linearization every force evaluation
 void FixFiberStokes::link_contacts()
 {
-  cpair = dynamic_cast<PairFiberContact *>(force->pair_match("^fiber/contact", 0));
-  if (!cpair) error->all(FLERR, "fix fiber/stokes: 'contacts implicit' needs pair_style fiber/contact");
-  cpair->link_flag = 1;
+  if (!contact_pair) error->all(FLERR, "fix fiber/stokes: 'contacts implicit' needs pair_style fiber/contact");
+  contact_pair->link_flag = 1;
   // the midpoint predictor would move the fibers by the explicit contact forces
   if (order != 1)
     error->all(FLERR, "fix fiber/stokes: 'contacts implicit' is first order in time: add 'order 1'");
@@ -946,11 +945,11 @@ void FixFiberStokes::solve_contacts_implicit()
   auto increment = [&]() {
     contact_stiffness(x, load, true, -dt);
     for (int i = 0; i < nlocal; i++) {
-      const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
+      const int lo = contact_pair->link_first[i], hi = lo + contact_pair->ncontact[i];
       for (int m = lo; m < hi; m++) {
         double bs[3], tq[3];
-        link_base(cpair->links[m], slip_ratio[m], bs);
-        cross(cpair->links[m].arm_i, bs, tq);
+        link_base(contact_pair->links[m], slip_ratio[m], bs);
+        cross(contact_pair->links[m].arm_i, bs, tq);
         for (int k = 0; k < 3; k++) load[i][k] += bs[k], load[i][3 + k] += tq[k];
       }
     }
@@ -974,9 +973,9 @@ void FixFiberStokes::solve_contacts_implicit()
   double fmax = 0.0;
   for (int i = 0; i < nlocal; i++) {
     for (int k = 0; k < 6; k++) load[i][k] = 0.0;
-    const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
+    const int lo = contact_pair->link_first[i], hi = lo + contact_pair->ncontact[i];
     for (int m = lo; m < hi; m++) {
-      const auto &lk = cpair->links[m];
+      const auto &lk = contact_pair->links[m];
       fmax = std::max(fmax, lk.fn);
       double fc[3], tq[3];
       for (int c = 0; c < 3; c++) fc[c] = lk.fn * lk.n[c] + lk.ft[c];
@@ -992,7 +991,7 @@ void FixFiberStokes::solve_contacts_implicit()
   dots({{v0, v0}, {p, p}}, d);
   // converged when the end-of-step balance, with every link's law at x, misses by tol of that scale
   const double target = cg_tol * cg_tol * (d[0] + d[1]);
-  start_links = cpair->links;
+  start_links = contact_pair->links;
   slip_ratio.assign(start_links.size(), 1.0);
   // the pass after which the step is the linearly implicit one (Newton gave up)
   int linear_pass = -1, passes = 0;
@@ -1045,8 +1044,8 @@ void FixFiberStokes::solve_contacts_implicit()
                                              : std::string("broke down")),
                        update->ntimestep);
       cg_fallbacks++;
-      cpair->links = start_links;
-      for (auto &lk : cpair->links) lk.mu = 0.0;
+      contact_pair->links = start_links;
+      for (auto &lk : contact_pair->links) lk.mu = 0.0;
       slip_ratio.assign(start_links.size(), 1.0);
       for (int i = 0; i < nlocal; i++)
         for (int k = 0; k < 6; k++) x[i][k] = v0[i][k];
@@ -1077,7 +1076,7 @@ void FixFiberStokes::solve_contacts_implicit()
   record_stats(x, fscale, passes, linear_pass >= 0);
   // the load increment at the solution
   increment();
-  if (cpair->vflag_global) tally_increment_virial(x);
+  if (contact_pair->vflag_global) tally_increment_virial(x);
 
   // the solution and the load increments on the fibers' solving ranks
   double **xs = at_slots(x, slot_x), **ls = at_slots(load, slot_load);
@@ -1108,9 +1107,9 @@ void FixFiberStokes::record_stats(double **x, double fscale, int passes, bool li
   double st[NSTAT] = {static_cast<double>(cg_iterations), static_cast<double>(passes), 0.0, 0.0, 0.0,
                       linear ? 1.0 : 0.0, static_cast<double>(cg_fallbacks)};
   for (int i = 0; i < atom->nlocal; i++) {
-    const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
+    const int lo = contact_pair->link_first[i], hi = lo + contact_pair->ncontact[i];
     for (int m = lo; m < hi; m++) {
-      const auto &lk = cpair->links[m];
+      const auto &lk = contact_pair->links[m];
       if (!(lk.mu_s > 0.0)) continue;
       double w[3], T[3];
       link_velocity(lk, x, i, flow.G, w);
@@ -1132,17 +1131,17 @@ void FixFiberStokes::tally_increment_virial(double **x)
 {
   const double dt = update->dt;
   for (int i = 0; i < atom->nlocal; i++) {
-    const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
+    const int lo = contact_pair->link_first[i], hi = lo + contact_pair->ncontact[i];
     for (int m = lo; m < hi; m++) {
-      const auto &lk = cpair->links[m];
+      const auto &lk = contact_pair->links[m];
       double dfi[3];
       double bs[3];
       link_force(lk, slip_ratio[m], x, i, flow.G, dfi);
       link_base(lk, slip_ratio[m], bs);
       for (int k = 0; k < 3; k++) dfi[k] = -dt * dfi[k] + bs[k];
       for (int k = 0; k < 3; k++) {
-        cpair->virial[k] += 0.5 * lk.rij[k] * dfi[k];
-        cpair->virial[3 + k] += 0.25 * (lk.rij[VA[k]] * dfi[VB[k]] + lk.rij[VB[k]] * dfi[VA[k]]);
+        contact_pair->virial[k] += 0.5 * lk.rij[k] * dfi[k];
+        contact_pair->virial[3 + k] += 0.25 * (lk.rij[VA[k]] * dfi[VB[k]] + lk.rij[VB[k]] * dfi[VA[k]]);
       }
     }
   }
@@ -1236,9 +1235,9 @@ void FixFiberStokes::relinearize(double **x, bool jam, double ftol)
 {
   const double dt = update->dt;
   for (int i = 0; i < atom->nlocal; i++) {
-    const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
+    const int lo = contact_pair->link_first[i], hi = lo + contact_pair->ncontact[i];
     for (int m = lo; m < hi; m++) {
-      auto &lk = cpair->links[m];
+      auto &lk = contact_pair->links[m];
       double w[3];
       link_velocity(lk, x, i, flow.G, w);
       const double wn = dot(lk.n, w);
@@ -1303,9 +1302,9 @@ void FixFiberStokes::contact_stiffness(double **p, double **out, bool with_flow,
   const double(*g)[3] = with_flow ? flow.G : nullptr;
   for (int i = 0; i < atom->nlocal; i++) {
     double F[3] = {0.0, 0.0, 0.0}, T[3] = {0.0, 0.0, 0.0};
-    const int lo = cpair->link_first[i], hi = lo + cpair->ncontact[i];
+    const int lo = contact_pair->link_first[i], hi = lo + contact_pair->ncontact[i];
     for (int m = lo; m < hi; m++) {
-      const auto &lk = cpair->links[m];
+      const auto &lk = contact_pair->links[m];
       double df[3], tq[3];
       link_force(lk, slip_ratio[m], p, i, g, df);
       cross(lk.arm_i, df, tq);

@@ -149,7 +149,6 @@ class FixFiberStokes : public Fix {
   std::vector<PairFiberContact::Link> start_links;      // the links as the pair made them this step
   std::vector<double> slip_ratio;                       // per link: r of link_force (kt's share across a slip)
   double cg_tol;
-  class PairFiberContact *cpair;
   double **kry[9];              // per atom, 6 each: the Krylov vectors, V0
   double **commvec;                                    // the array COMM_VEC sends
   std::vector<double> cgload, cgresp;                  // one fiber's loads and response
