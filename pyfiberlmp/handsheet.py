@@ -100,11 +100,12 @@ def press_steps(scene: HandsheetScene) -> int:
 
 
 def grips(scene: HandsheetScene) -> Grip:
-    """Grips ``grip_inset`` inside the cut edges, at +/- u_p = b; with implicit contacts
-    the gripped points are pinned in the implicit step too (an explicit drive beside the
-    implicit contacts opened joints next to the grips at dt 0.01, docs/model.md 7.4)."""
+    """Grips ``grip_inset`` inside the cut edges, at +/- u_p = b, their points pinned in
+    the fibers' implicit step whatever the contacts' scheme: the explicit drive lags its
+    path (17% off the study sheet's modulus at dt 0.0025) and, beside implicit contacts,
+    opened joints next to the grips at dt 0.01 (docs/model.md 7.4)."""
     half, el = 0.5 * scene.sheet.zeta, scene.elongation
-    return Grip("x", -half + el.grip_inset, half - el.grip_inset, scene.fibers.radius, scene.contacts.implicit)
+    return Grip("x", -half + el.grip_inset, half - el.grip_inset, scene.fibers.radius, implicit=True)
 
 
 def pull_steps(scene: HandsheetScene) -> int:
@@ -464,7 +465,7 @@ def grip_clashes(cut_x: np.ndarray, seg: dict, planes: tuple[float, float], widt
     """Pairs of segments of different fibers gripped at one plane (at x ``cut_x`` after
     the cut) that overlap: the grips pin both, so neither can move off the other, and
     as the fibers turn about their gripped points during the pull the overlap only grows
-    (the study-size sheet pressed under load 64 had 5 to 27 such pairs a plane, up to 0.6
+    (the study-size sheet pressed under load 61.9 had 5 to 27 such pairs a plane, up to 0.6
     radii deep, and the pull crushed one to 1.4 radii).  This holds every pair whose
     gripped points are closer than the sum of their radii.  y is periodic (``width``)."""
     p = quat_axes(seg["quat"])
