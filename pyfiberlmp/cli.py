@@ -74,7 +74,8 @@ def cmd_sweep(args) -> int:
 
     scene = _scene(args.scene, args.strain)
     res = sweep_scene(scene, args.out or f"{kind_of(scene).title(scene)}-sweep",
-                      scene_text=Path(args.scene).read_text(), np_=args.np, overwrite=args.overwrite)
+                      scene_text=Path(args.scene).read_text(), np_=args.np, resume=args.resume,
+                      overwrite=args.overwrite)
     print(json.dumps(res, indent=2, default=float))
     return 0
 
@@ -121,6 +122,11 @@ def build_parser() -> argparse.ArgumentParser:
         p.set_defaults(func=func)
     run = sub.choices["run"]
     run.add_argument("--resume", action="store_true", help="continue from the folder's latest checkpoint")
+    sub.choices["sweep"].add_argument(
+        "--resume", action="store_true",
+        help="continue a stopped sweep in its folder (same scene file and --strain): finished runs are kept, "
+        "the cut-off one continues from its latest checkpoint (runs again from its start if it has none), "
+        "the others run, then the sweep's report is written as in one go")
     run.add_argument("--python", action="store_true", help="run in-process through the lammps module")
     rigid_cli.add_parser(sub)
     p = sub.add_parser("analyze", help="report.md, plots and snapshots of a results folder or a sweep folder")

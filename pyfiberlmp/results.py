@@ -18,6 +18,7 @@ import json
 import os
 import re
 import shutil
+import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -156,9 +157,13 @@ def claim_folder(out: str | Path, resume: bool = False, overwrite: bool = False)
     if held:
         if not (out / "scene.toml").is_file():
             raise ValueError(f"--overwrite: {out} is not a results folder (no scene.toml), not clearing it")
-        for p in out.iterdir():
-            shutil.rmtree(p) if p.is_dir() and not p.is_symlink() else p.unlink()
+        _clear(out)
     return out
+
+
+def _clear(out: Path) -> None:
+    for p in out.iterdir():
+        shutil.rmtree(p) if p.is_dir() and not p.is_symlink() else p.unlink()
 
 
 def results_folder(out: str | Path, name: str, scene_text: str = "") -> RunFiles:
@@ -169,6 +174,70 @@ def results_folder(out: str | Path, name: str, scene_text: str = "") -> RunFiles
     if scene_text:
         files.scene.write_text(scene_text)
     return files
+
+
+# what a sweep's folder and each of its runs' folders were written by: {"scene": name,
+# "scene_id": scene_id(scene)}, checked by --resume
+SCENE_RECORD = "scene_id.json"
+
+
+def record_scene(out: Path, name: str, ident: str) -> None:
+    """Record in folder ``out`` (made) that scene ``name`` with :func:`scene_id` ``ident`` writes it."""
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / SCENE_RECORD, dict(scene=name, scene_id=ident))
+
+
+def check_scene(out: Path, name: str, ident: str) -> None:
+    """ValueError unless folder ``out`` was recorded (:func:`record_scene`) for scene ``ident``."""
+    try:
+        held = json.loads((out / SCENE_RECORD).read_text())
+    except (OSError, ValueError):
+        held = None
+    if not isinstance(held, dict) or "scene_id" not in held:
+        raise ValueError(f"--resume: {out} holds no sweep run to resume (no {SCENE_RECORD}): "
+                         "run the sweep without --resume")
+    if held["scene_id"] != ident:
+        raise ValueError(f"--resume: {out} was written by scene {held.get('scene')!r} {held['scene_id']}, "
+                         f"not by this scene {name!r} {ident} (another scene or other parameters): "
+                         "resume it with its own scene file, or give --overwrite or another --out")
+
+
+def sweep_folder(out: str | Path, name: str, ident: str, scene_text: str = "", resume: bool = False) -> RunFiles:
+    """The folder of a sweep of scene ``name`` (:func:`scene_id` ``ident``): as
+    :func:`results_folder`, recorded as that scene's; resuming, first checked to be its."""
+    if resume:
+        check_scene(Path(safe_path(out)), name, ident)
+    files = results_folder(out, name, scene_text)
+    if not resume:
+        record_scene(files.out, name, ident)
+    return files
+
+
+def sweep_run(out: Path, name: str, ident: str, resume: bool, checkpoints: bool = False) -> tuple[dict | None, bool]:
+    """Open folder ``out`` of one run of a sweep (scene ``name``, :func:`scene_id` ``ident``):
+    (the summary of a finished run to keep, or None; whether to continue the run from its
+    checkpoints).  Resuming, a finished run (its ``summary.json``) is kept; a run that was
+    cut off continues from its checkpoints if its kind writes them (``checkpoints``: ``NAME.
+    SCENEID.STEP.restart``) and it has any, else it runs again from its start in the folder
+    cleared (said on stderr); a folder of another scene is refused.  A run that starts is
+    recorded as the scene's first."""
+    out = Path(out)
+    if resume and out.is_dir() and any(out.iterdir()):
+        check_scene(out, name, ident)
+        files = RunFiles(out, name, ident)
+        if files.summary.is_file():
+            print(f"pyfiberlmp sweep: {out}: finished, kept", file=sys.stderr, flush=True)
+            return json.loads(files.summary.read_text()), False
+        if checkpoints and files.checkpoints():
+            print(f"pyfiberlmp sweep: {out}: cut off, continuing from its latest checkpoint", file=sys.stderr,
+                  flush=True)
+            return None, True
+        why = "before its first checkpoint" if checkpoints else "(this kind writes no checkpoints)"
+        print(f"pyfiberlmp sweep: {out}: cut off or failed {why}, running it again from its start",
+              file=sys.stderr, flush=True)
+        _clear(out)
+    record_scene(out, name, ident)
+    return None, False
 
 
 def write_json(path: Path, value: dict) -> dict:

@@ -21,7 +21,7 @@ import numpy as np
 from .. import two_fiber
 from ..model import DRAG_MODELS, excluded_pair_report
 from ..render import plot_panels, plot_series
-from ..results import results_folder, write_json
+from ..results import results_folder, scene_id, sweep_folder, sweep_run, write_json
 from ..tables import check, convert
 from ..two_fiber import ContactLaw, TwoFiberContact
 from .kind import Kind, Request, SceneInfo
@@ -224,12 +224,15 @@ def sweep(scene: ContactScene, request: Request) -> dict:
     """One run per point of ``[sweep]``'s grid, each in ``out/NAME-pK``; the table of
     swept fields and results as ``sweep.csv`` and ``sweep.md``, and plots of slip
     time, departure time and angle against each swept field (``sweep-FIELD-COLUMN.png``,
-    one line per combination of the other fields)."""
+    one line per combination of the other fields).  Resumed, finished points are kept and
+    the others run (from their start: the contact scene has no checkpoints)."""
     check(bool(scene.sweep.values or scene.sweep.ranges), "sweep", "give the swept fields in [sweep] values or ranges")
-    files = results_folder(request.out, scene.scene.name, request.scene_text)
+    files = sweep_folder(request.out, scene.scene.name, scene_id(scene), request.scene_text, request.resume)
     rows = []
     for point, one in zip(scene.sweep.grid(), scene.points()):
-        res = run(one, Request(files.out / one.scene.name, quiet=request.quiet))
+        out = files.out / one.scene.name
+        kept, _ = sweep_run(out, one.scene.name, scene_id(one), request.resume)
+        res = kept or run(one, Request(out, quiet=request.quiet))
         rows.append({**point, **{c: res.get(c) for c in SWEEP_COLUMNS}, "folder": one.scene.name})
     fields = list(rows[0])[:len(scene.sweep.grid()[0])]
     header = fields + list(SWEEP_COLUMNS) + ["folder"]

@@ -413,7 +413,7 @@ def run(scene: HandsheetScene, request: Request) -> dict:
 
 def sweep(scene: HandsheetScene, request: Request) -> dict:
     """Every case of ``[sweep]`` with its replicates (:func:`handsheet_sweep.run_cases`)."""
-    request.in_one_process("handsheet")
+    request.in_one_process("handsheet", sweep=True)
     return run_cases(scene, request, run)
 
 

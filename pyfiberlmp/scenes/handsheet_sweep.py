@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..results import results_folder, write_json
+from ..results import scene_id, sweep_folder, sweep_run, write_json
 from ..tables import check, check_swept_fields
 from .handsheet_report import write_report
 from .kind import Request
@@ -89,9 +89,11 @@ def run_cases(scene: HandsheetScene, request: Request, run) -> dict:
     ``run(scene, request)`` (the kind's run); the report
     ``report.md`` and ``sweep.json``: per case the replicates' mean and spread
     (sample standard deviation) of modulus, strength, strain at strength, contacts per
-    fiber and phi, their mean curve, and the wall time of the case."""
+    fiber and phi, their mean curve, and the wall time of the case.  Resumed, finished
+    replicates are kept (counting their own wall time) and the others run from their
+    start (a handsheet run has no checkpoints)."""
     check(scene.sweep is not None, "sweep", "a [sweep] table is needed for 'pyfiberlmp sweep'")
-    files = results_folder(request.out, scene.scene.name, request.scene_text)
+    files = sweep_folder(request.out, scene.scene.name, scene_id(scene), request.scene_text, request.resume)
     cases, curves = [], {}
     all_cases = scene.cases()
     for i, ((group, values), (_, reps), same) in enumerate(zip(scene.sweep.points(), all_cases,
@@ -99,14 +101,22 @@ def run_cases(scene: HandsheetScene, request: Request, run) -> dict:
         if same is not None:    # the base scene in two groups: its results, not a second run
             cases.append(dict(cases[same], case=i, group=group, parameters=values, same_as=same))
             continue
-        runs, failed, t0 = [], {}, time.perf_counter()
+        runs, failed, wall = [], {}, 0.0
         for r in reps:
+            out = files.out / r.scene.name
+            kept, _ = sweep_run(out, r.scene.name, scene_id(r), request.resume)
+            if kept:    # finished in an earlier sitting: its own wall time
+                runs.append(kept)
+                wall += kept["wall_seconds"]
+                continue
+            t0 = time.perf_counter()
             try:
-                runs.append(run(r, Request(files.out / r.scene.name, quiet=True)))
+                runs.append(run(r, Request(out, quiet=True)))
             except Exception as e:    # a replicate that failed (search missed the band, LAMMPS error):
                 failed[r.scene.name] = str(e).splitlines()[0]     # reported, not averaged
+            wall += time.perf_counter() - t0
         case = dict(case=i, group=group, parameters=values, replicates=len(runs), folders=[r["scene"] for r in runs],
-                    failed=failed, wall_seconds=time.perf_counter() - t0,
+                    failed=failed, wall_seconds=wall,
                     wall_seconds_replicates=[r["wall_seconds"] for r in runs], same_as=None)
         for key in REPORTED:
             v = np.array([r[key] for r in runs], float)

@@ -39,10 +39,12 @@ class Request:
     comm: object = None
     steady_from: float | None = None
 
-    def in_one_process(self, kind: str) -> None:
-        """Scenes sampled from Python run in one process, without checkpoints."""
-        check(not (self.resume or self.np_ > 1 or self.comm is not None), "scene.kind",
-              f"a {kind} scene runs in one process without checkpoints (no --resume, --np or mpirun)")
+    def in_one_process(self, kind: str, sweep: bool = False) -> None:
+        """Scenes sampled from Python run in one process, without checkpoints; a ``sweep``
+        of them resumes (its finished runs kept, the others run from their start)."""
+        check(not ((self.resume and not sweep) or self.np_ > 1 or self.comm is not None), "scene.kind",
+              f"a {kind} scene runs in one process without checkpoints (no {'' if sweep else '--resume, '}"
+              "--np or mpirun)")
 
 
 @dataclass(frozen=True)

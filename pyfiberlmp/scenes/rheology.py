@@ -13,7 +13,7 @@ import typing
 from dataclasses import dataclass
 
 from ..deck import Contacts
-from ..results import results_folder, write_json
+from ..results import scene_id, sweep_folder, sweep_run, write_json
 from ..tables import check, check_swept_fields, convert
 from . import shear
 from .kind import Kind, Request, SceneInfo
@@ -92,14 +92,20 @@ def run(scene: RheologyScene, request: Request) -> dict:
 def sweep(scene: RheologyScene, request: Request) -> dict:
     """eta_sp, N1, N2 per parameter point: mean over replicates of each run's steady
     average, with the 95% confidence half-width from Student's t over replicates;
-    each replicate's results folder is ``out/NAME-pI-rK``."""
+    each replicate's results folder is ``out/NAME-pI-rK``.  Resumed, finished replicates
+    are kept, a cut-off one continues from its latest checkpoint (as ``pyfiberlmp run
+    --resume``) or runs again if it had none, and the others run."""
     from ..analysis import replicate_interval    # lazily: the analysis package loads MDAnalysis
 
-    files = results_folder(request.out, scene.scene.name, request.scene_text)
+    files = sweep_folder(request.out, scene.scene.name, scene_id(scene), request.scene_text, request.resume)
     points = []
     for values, reps in zip(scene.point_values(), scene.points()):
-        runs = [shear.run(r, Request(files.out / r.scene.name, np_=request.np_, quiet=request.quiet,
-                                     steady_from=scene.sweep.steady_from)) for r in reps]
+        runs = []
+        for r in reps:
+            out = files.out / r.scene.name
+            kept, resume = sweep_run(out, r.scene.name, scene_id(r), request.resume, checkpoints=True)
+            runs.append(kept or shear.run(r, Request(out, np_=request.np_, quiet=request.quiet, resume=resume,
+                                                     steady_from=scene.sweep.steady_from)))
         point = dict(parameters=values, replicates=len(runs), folders=[r.scene.name for r in reps])
         for key in ("eta_sp", "N1", "N2"):
             ci = replicate_interval([r[key] for r in runs], 0.95)

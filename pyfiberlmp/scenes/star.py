@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import star_floc
 from ..render import plot_panels
-from ..results import results_folder, write_json
+from ..results import results_folder, scene_id, sweep_folder, sweep_run, write_json
 from ..model import SegmentDrag
 from ..star_floc import N_FIBERS, Bisection, StarFloc, Weave
 from ..tables import check
@@ -86,14 +86,18 @@ def run(scene: StarScene, request: Request, mu_s: float | None = None) -> dict:
 
 def sweep(scene: StarScene, request: Request) -> dict:
     """mu_crit: the smallest static friction that keeps the star floc intact, by
-    :func:`pyfiberlmp.star_floc.mu_crit`; every trial is a star run in ``out/mu-NN``."""
-    request.in_one_process("star")
-    files = results_folder(request.out, scene.scene.name, request.scene_text)
+    :func:`pyfiberlmp.star_floc.mu_crit`; every trial is a star run in ``out/mu-NN``
+    (resumed: a finished trial's outcome is read back, a cut-off one runs again)."""
+    request.in_one_process("star", sweep=True)
+    files = sweep_folder(request.out, scene.scene.name, scene_id(scene), request.scene_text, request.resume)
     folders: list[str] = []
 
     def intact(mu: float) -> bool:
         folders.append(f"mu-{len(folders):02d}")
-        return run(scene, Request(files.out / folders[-1]), mu_s=mu)["intact"]
+        out = files.out / folders[-1]
+        # resumed: the trials of an earlier sitting are kept, so the search takes the same path
+        kept, _ = sweep_run(out, scene.scene.name, scene_id((scene, mu)), request.resume)
+        return (kept or run(scene, Request(out), mu_s=mu))["intact"]
 
     r = star_floc.mu_crit(intact, scene.bisection)
     res = dict(scene=scene.scene.name, stiffness=scene.floc.stiffness, strain=scene.floc.strain,
