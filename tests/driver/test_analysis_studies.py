@@ -24,7 +24,9 @@ def test_quick_studies_are_valid_small_scenes():
         assert list(quick.sweep.parameters) == list(full.sweep.parameters) == [key]
         assert [len(r) for r in quick.points()] == [2, 2] and full.sweep.replicates == 3
         assert quick.contacts == full.contacts and (quick.contacts.mu_s == 20.0) == variant.endswith("mu20")
-    assert rheology_scene(INPUTS, "rigid_straight_mu0").fibers.n_seg == 1
+    rigid = rheology_scene(INPUTS, "rigid_straight_mu0")
+    # one segment of length L: the accuracy step 1 / (a gammadot L) of implicit contacts
+    assert rigid.fibers.n_seg == 1 and rigid.points()[0][0].dt == pytest.approx(1 / rigid.contacts.a, rel=1e-12)
     assert max(STAR_STIFFNESS[False]) == 10.0    # beyond the explicit literature's reach
     for quick in (False, True):
         for s in STAR_STIFFNESS[quick]:

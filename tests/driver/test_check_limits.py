@@ -101,17 +101,21 @@ def test_check_refuses_a_star_sample_over_lammps_int(tmp_path, capsys):
     assert "floc.sample_strain:" in err and "2147483647" in err
 
 
-def test_check_rheology_prints_the_limits_of_every_point(capsys):
-    """Each parameter point of the sweep gets the shear kind's lines; the repulsion limit
-    2 b zt_perp / F0 follows each point's own segment (here the radius is fixed)."""
-    out = check_lines(capsys, INPUTS / "rheology.toml")
-    t = tomllib.loads((INPUTS / "rheology.toml").read_text())
+@pytest.mark.parametrize("path", [INPUTS / "rheology.toml", INPUTS.parent / "benchmarks" / "rheology_grid.toml"])
+def test_check_rheology_prints_the_limits_of_every_point(capsys, path):
+    """Each parameter point of the sweep gets the shear kind's lines: implicit contacts
+    have no stable-step limit, and the accuracy step 1 / (a gammadot l_seg) follows each
+    point's own segment length (here L / n_seg: the fibers' length is fixed)."""
+    out = check_lines(capsys, path)
+    t = tomllib.loads(path.read_text())
     sweep = t["sweep"]["parameters"]
     n_points = math.prod(len(v) for v in sweep.values())
     assert f"{n_points} points x {t['sweep']['replicates']} replicates" in out
-    b, l = 0.5 / t["fibers"]["aspect_ratio"], 0.5 / t["fibers"]["n_seg"]
-    limit = 2 * b * SegmentDrag.of(1.0, l, b).zt_perp / t["contacts"]["F0"]
-    assert out.count(f"dt {t['run']['dt']:g} <= {limit:.4g}: contact repulsion") == n_points
+    assert t["contacts"]["scheme"] == "implicit"
+    assert out.count("implicit contacts: no stable-step limit from the contact stiffness") == n_points
+    limit = t["fibers"]["n_seg"] / t["contacts"]["a"]
+    assert out.count(f"dt {t['run']['dt']:g} <= {limit:.4g}: accuracy") == n_points
+    assert "contact repulsion" not in out and "warning" not in out
 
 
 def helix_with(tmp_path: Path, contacts: str = "", dt: float | None = None) -> Path:
