@@ -217,8 +217,8 @@ def sweep_run(out: Path, name: str, ident: str, resume: bool, checkpoints: bool 
     """Open folder ``out`` of one run of a sweep (scene ``name``, :func:`scene_id` ``ident``):
     (the summary of a finished run to keep, or None; whether to continue the run from its
     checkpoints).  Resuming, a finished run (its ``summary.json``) is kept; a run that was
-    cut off continues from its checkpoints if its kind writes them (``checkpoints``: ``NAME.
-    SCENEID.STEP.restart``) and it has any, else it runs again from its start in the folder
+    cut off continues from its checkpoints if it writes them (``checkpoints``: ``NAME.
+    SCENEID.STEP.restart``) and has any, else it runs again from its start in the folder
     cleared (said on stderr); a folder of another scene is refused.  A run that starts is
     recorded as the scene's first."""
     out = Path(out)
@@ -232,7 +232,7 @@ def sweep_run(out: Path, name: str, ident: str, resume: bool, checkpoints: bool 
             print(f"pyfiberlmp sweep: {out}: cut off, continuing from its latest checkpoint", file=sys.stderr,
                   flush=True)
             return None, True
-        why = "before its first checkpoint" if checkpoints else "(this kind writes no checkpoints)"
+        why = "before its first checkpoint" if checkpoints else "(its runs write no checkpoints)"
         print(f"pyfiberlmp sweep: {out}: cut off or failed {why}, running it again from its start",
               file=sys.stderr, flush=True)
         _clear(out)

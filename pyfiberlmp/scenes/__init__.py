@@ -105,7 +105,8 @@ def run_scene(scene, out: str | Path, **request) -> dict:
 
 
 def sweep_scene(scene, out: str | Path, **request) -> dict:
-    """Run the study of a scene that has one (rheology grid, star mu_crit bisection ...)."""
+    """Run the study of a scene that has one (rheology grid, star mu_crit bisection ...);
+    ``resume`` continues a stopped one in ``out`` (its finished runs kept)."""
     kind = kind_of(scene)
     swept = [k.name for k in CATALOG.values() if k.sweep is not None]
     check(kind.sweep is not None, "scene.kind", f"{kind.name!r} scenes have no sweep ({' and '.join(swept)} do)")

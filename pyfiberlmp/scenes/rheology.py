@@ -103,7 +103,8 @@ def sweep(scene: RheologyScene, request: Request) -> dict:
         runs = []
         for r in reps:
             out = files.out / r.scene.name
-            kept, resume = sweep_run(out, r.scene.name, scene_id(r), request.resume, checkpoints=True)
+            kept, resume = sweep_run(out, r.scene.name, scene_id(r), request.resume,
+                                     checkpoints=bool(r.run.checkpoint_every))
             runs.append(kept or shear.run(r, Request(out, np_=request.np_, quiet=request.quiet, resume=resume,
                                                      steady_from=scene.sweep.steady_from)))
         point = dict(parameters=values, replicates=len(runs), folders=[r.scene.name for r in reps])

@@ -186,7 +186,7 @@ def test_contact_sweep_resumed_runs_the_cut_point_again_and_refuses_another_scen
     monkeypatch.setattr(contact, "run", resumed)
     assert main(["sweep", str(scene), "--out", str(out), "--resume"]) == 0
     assert resumed.calls == [("two_fiber_contact-p0", False), ("two_fiber_contact-p1", False)]
-    assert "two_fiber_contact-p0: cut off or failed (this kind writes no checkpoints), running it again" \
+    assert "two_fiber_contact-p0: cut off or failed (its runs write no checkpoints), running it again" \
         in capsys.readouterr().err
     assert sweep_json(out) == sweep_json(tmp_path / "full")
     assert (out / "sweep.csv").read_text() == (tmp_path / "full" / "sweep.csv").read_text()
@@ -257,6 +257,6 @@ def test_handsheet_sweep_resumed_runs_the_cut_replicate_again(tmp_path, monkeypa
     got = sweep_scene(scene, tmp_path / "cut", resume=True)
     assert [name for name, _ in resumed.calls] == ["handsheet-c0-r1", "handsheet-c1-r0", "handsheet-c1-r1"]
     err = capsys.readouterr().err
-    assert "handsheet-c0-r1: cut off or failed (this kind writes no checkpoints), running it again" in err
+    assert "handsheet-c0-r1: cut off or failed (its runs write no checkpoints), running it again" in err
     assert without_walls(sweep_json(tmp_path / "cut")) == without_walls(sweep_json(tmp_path / "full"))
     assert got["cases"][0]["wall_seconds"] >= 1.5
