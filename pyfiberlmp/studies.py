@@ -132,10 +132,11 @@ def rheology_scene(inputs: Path, variant: str, quick: bool = False):
     table = merge(QUICK["rheology"], over) if quick else over
     if over["fibers"].get("n_seg") == 1:
         # a rigid rod's contact reach 2 l + 2 b + h_cut is 1.02 L: the minimum image
-        # needs a box of twice that; its one segment of length L takes the driver's
-        # accuracy step 1 / (a gammadot L), below the scene's dt for L / 5 (run.dt None:
-        # deleted from the scene file's table when it is loaded)
-        table = merge(table, {"suspension": {"box": [2.1, 2.1, 2.1]}})
+        # needs twice that across the sheared box, whose width falls to side / sqrt(1.25)
+        # at the flip tilt (half a side), so a side of 2.3 L; its one segment of length L
+        # takes the driver's accuracy step 1 / (a gammadot L), below the scene's dt for
+        # L / 5 (run.dt None: deleted from the scene file's table when it is loaded)
+        table = merge(table, {"suspension": {"box": [2.3, 2.3, 2.3]}})
         table.setdefault("run", {})["dt"] = None
     return load_scene(inputs / "rheology.toml", merge(table, {"sweep": {"parameters": params}}))
 
