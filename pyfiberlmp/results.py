@@ -195,7 +195,7 @@ def check_scene(out: Path, name: str, ident: str) -> None:
         held = None
     if not isinstance(held, dict) or "scene_id" not in held:
         raise ValueError(f"--resume: {out} holds no sweep run to resume (no {SCENE_RECORD}): "
-                         "run the sweep without --resume")
+                         "run the sweep without --resume (with --overwrite if the folder holds files)")
     if held["scene_id"] != ident:
         raise ValueError(f"--resume: {out} was written by scene {held.get('scene')!r} {held['scene_id']}, "
                          f"not by this scene {name!r} {ident} (another scene or other parameters): "
