@@ -209,9 +209,13 @@ class ShearScene(ShearLimits):
               f"sides must exceed 1.2 x the longest fiber (~{longest:.3g} L), got {self.suspension.box}")
         if self.contacts is not None:
             cut = self.pair_cutoff
-            check(cut <= 0.5 * min(self.suspension.box), "contacts.h_cut",
+            lx, ly, lz = self.suspension.box
+            # fix deform xy flips the tilt at half of lx, where the x faces are closest
+            widths = (lx / math.hypot(1.0, 0.5 * lx / ly), ly, lz)
+            check(cut <= 0.5 * min(widths), "contacts.h_cut",
                   f"{self.contacts.h_cut} L makes the pair cutoff 2 l + 2 b + h_cut = {cut:.4g} L longer than half "
-                  f"the smallest box side ({0.5 * min(self.suspension.box):.4g} L)")
+                  f"the narrowest width of the sheared box ({0.5 * min(widths):.4g} L; its x faces are "
+                  f"lx / sqrt(1 + (lx / 2 ly)^2) apart at the flip tilt lx / 2)")
         self.check_limits()
 
     @property

@@ -108,7 +108,7 @@ def test_check_refuses_unstable_frictionless_contacts(tmp_path, capsys):
     ({"run": {"dt": 1e-12}}, "run.dt", "over LAMMPS's limit 2147483647"),
     ({"suspension": {"box": (1e6, 1e6, 1e6), "nL3": 1e-18}}, "suspension.box", "neighbor bins"),
     ({"fibers": {"n_seg": 100000, "aspect_ratio": 1e6}}, "suspension", "GB"),
-    ({"contacts": {"h_cut": 1.0}}, "contacts.h_cut", "half the smallest box side"),
+    ({"contacts": {"h_cut": 1.0}}, "contacts.h_cut", "half the narrowest width of the sheared box"),
     ({"run": {"dt": 0.00015, "output_every": 0.2, "strain": 2.0, "dump_every": 0.0, "checkpoint_every": 0.0}},
      "run.output_every", "whole multiple of dt"),
     ({"run": {"strain": 2.5, "output_every": 1.0, "dump_every": 0.0, "checkpoint_every": 0.0}},
@@ -147,3 +147,18 @@ def test_lammps_error_is_one_line(tmp_path, in_process):
             run_lmp(files, build.program, quiet=True)
     msg = str(err.value)
     assert "\n" not in msg and "ERROR" in msg and str(files.out) in msg and files.log.name in msg
+
+
+@pytest.mark.parametrize("side,refused", [(2.1, True), (2.3, False)])
+def test_check_takes_the_sheared_box_width_for_the_contact_reach(tmp_path, capsys, side, refused):
+    """Rigid rods (one segment, l = L/2) reach 2 l + 2 b + h_cut = 1.02 L; at the flip tilt
+    (lx / 2) the x faces of a cube of side s are s / sqrt(1.25) apart: 2.1 L gives half of
+    0.939 L and is refused, 2.3 L gives 1.029 L and passes."""
+    path = with_values(tmp_path, fibers={"n_seg": 1}, suspension={"box": (side, side, side), "nL3": 1.0})
+    reach = 2 * 0.5 + 2 / 150 + 0.0067
+    assert (0.5 * side / 1.25 ** 0.5 < reach) == refused
+    if refused:
+        err = one_line_error(capsys, "check", path)
+        assert "error: contacts.h_cut:" in err and f"({0.5 * side / 1.25 ** 0.5:.4g} L;" in err
+    else:
+        assert main(["check", str(path)]) == 0
