@@ -13,6 +13,7 @@
 #include "wall_contact.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 using namespace LAMMPS_NS;
@@ -154,6 +155,12 @@ void FixFiberWall::post_force(int)
       if (!advance) hc = std::copy(hc, hc + NCAP, scratch) - NCAP;
       const double s = cap ? hl[i] : -hl[i];
       const double h = WallContact::cap_gap(x[i], p, s, radius[i], n, c);
+      // the law lets a cap press into the surface as into another fiber's; the axis itself never passes
+      if (h < -radius[i])
+        error->one(FLERR, "fix fiber/wall {}: the axis of segment {} (fiber {}) passed the plane at step {} "
+                   "(cap gap {:.3g} radii): a cap carries more than the law holds at a radius' overlap, "
+                   "F0 exp(a b) = {:.3g}; lower the load or the time step", id, atom->tag[i], atom->molecule[i],
+                   update->ntimestep, h / radius[i], normal.F0 * std::exp(normal.a * radius[i]));
       double fi[3] = {0.0, 0.0, 0.0}, ti[3] = {0.0, 0.0, 0.0};
       const double fn = WallContact::add_cap_force(normal, h, s, p, n, fi, ti);
       if (fn == 0.0) {
