@@ -218,3 +218,21 @@ def test_piston_after_a_force_fix(tmp_path):
                           f"fix screen all fiber/wall zlo 0.0 {LAW_TEXT}"])
     with pytest.raises(Exception, match="fix fiber/wall piston: a piston must be defined after fix screen"):
         lmp.command("run 0")
+
+
+@pytest.mark.parametrize("z_axis,passed", [(0.5 * B, False), (-0.1 * B, True)])
+def test_a_cap_may_press_in_but_an_axis_through_the_plane_stops_the_run(tmp_path, z_axis, passed):
+    """A flat fiber half a radius above the screen presses its caps into it (the law's
+    overlap, as between fibers) and runs; one whose axis lies below the plane stops at
+    once, naming the fix, the segment, its fiber and the law's limit F0 exp(a b)."""
+    lmp = bounded_lammps(tmp_path, [straight(2, L_SEG, B, centre=(0.0, 0.0, z_axis))], JT,
+                         Dynamics(eta=1.0, dt=1e-4, ghost_cutoff=5.0), BOX,
+                         [f"fix screen all fiber/wall zlo 0.0 {LAW_TEXT}"])
+    if not passed:
+        lmp.command("run 0 post no")
+        assert vector(lmp, "screen", 2) == pytest.approx(4 * LAW[0] * np.exp(0.5 * LAW[1] * B), rel=1e-12)
+        return
+    limit = LAW[0] * np.exp(LAW[1] * B)
+    with pytest.raises(Exception, match=re.escape("fix fiber/wall screen: the axis of segment 1 (fiber 1) passed the "
+                                                  "plane at step 0 (cap gap -1.1 radii)") + ".*" + re.escape(f"{limit:.3g}")):
+        lmp.command("run 0")
