@@ -90,7 +90,7 @@ def cmd_analyze(args) -> int:
 def cmd_study(args) -> int:
     from .studies import run_study
 
-    print(run_study(args.name, args.inputs, args.out, args.quick, args.np))
+    print(run_study(args.name, args.inputs, args.out, args.quick, args.np, args.resume))
     return 0
 
 
@@ -140,6 +140,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--inputs", default="inputs", help="folder of the scene files")
     p.add_argument("--out", default=None, help="study folder (default study-NAME[-quick])")
     p.add_argument("--np", type=int, default=1, help="MPI ranks (mpirun -np N lmp)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue a study that stopped in its folder: finished runs kept, a cut-off one continued")
     p.set_defaults(func=cmd_study)
     return parser
 

@@ -13,7 +13,10 @@ and reported in one command.
 
 ``--quick`` runs the same scenes smaller and shorter (``QUICK``), in CI time.  The
 study folder gets ``report.md``: machine, versions, what was changed for ``--quick``,
-the wall time of every run and of the analysis.
+the wall time of every run and of the analysis.  ``--resume`` continues a study that
+stopped (the full ones take hours): its finished runs are kept, a cut-off one continues
+from its latest checkpoint, the others run; a folder holding another study's runs is
+refused, as is an existing study folder without ``--resume``.
 """
 from __future__ import annotations
 
@@ -24,7 +27,9 @@ import numpy as np
 
 from . import render
 from .report import AXES, LABELS, REPORT, analyze_run, analyze_sweep, environment, fmt
-from .scenes import load_scene, run_scene, sweep_scene
+from .results import claim_folder, scene_id, sweep_run
+from .scenes import kind_of, load_scene, sweep_scene
+from .scenes.kind import Request
 from .tables import merge
 
 FLOC_SCENES = ("floc_helix", "floc_straight", "floc_frictionless", "floc_flexible")
@@ -65,15 +70,20 @@ def _head(title: str, name: str, quick: bool) -> list[str]:
     return lines
 
 
-def floc_study(inputs: Path, out: Path, quick: bool = False, np_: int = 1) -> Path:
-    """The four flocculation scenes run and analysed into ``out``; ``out/report.md``."""
+def floc_study(inputs: Path, out: Path, quick: bool = False, np_: int = 1, resume: bool = False) -> Path:
+    """The four flocculation scenes run and analysed into ``out``; ``out/report.md``.
+    The wall time of a run is its own (``summary.json``), so a resumed study reports the
+    runs it kept as they ran."""
     reports, walls = {}, {}
     for name in FLOC_SCENES:
         scene = load_scene(inputs / f"{name}.toml", QUICK["floc"] if quick else None)
-        t0 = time.perf_counter()
-        run_scene(scene, out / name, scene_text=(inputs / f"{name}.toml").read_text(), np_=np_, quiet=True)
-        walls[name] = time.perf_counter() - t0
-        reports[name] = analyze_run(out / name)
+        folder = out / name
+        kept, cont = sweep_run(folder, scene.scene.name, scene_id(scene), resume,
+                               checkpoints=bool(scene.run.checkpoint_every))
+        summary = kept or kind_of(scene).run(scene, Request(folder, (inputs / f"{name}.toml").read_text(), np_=np_,
+                                                            resume=cont, quiet=True))
+        walls[name] = summary["wall_seconds"]
+        reports[name] = analyze_run(folder)
     keys = ("eta_sp", "heterogeneity", "floc_verdict", "largest_cluster_fraction", "bending_deviation",
             "contacts_per_fiber")
     lines = _head("shear flocculation (floc_* scenes)", "floc", quick) + [
@@ -94,7 +104,7 @@ def floc_study(inputs: Path, out: Path, quick: bool = False, np_: int = 1) -> Pa
     return path
 
 
-def star_study(inputs: Path, out: Path, quick: bool = False, np_: int = 1) -> Path:
+def star_study(inputs: Path, out: Path, quick: bool = False, np_: int = 1, resume: bool = False) -> Path:
     """mu_crit of the star floc against S_eff into ``out/S_eff-X``; ``out/report.md``.
     The bisection runs in one process (``np_`` unused)."""
     text = (inputs / "star_floc.toml").read_text()
@@ -103,7 +113,8 @@ def star_study(inputs: Path, out: Path, quick: bool = False, np_: int = 1) -> Pa
         over = {"floc": {"stiffness": stiffness}}
         scene = load_scene(inputs / "star_floc.toml", merge(over, QUICK["star"]) if quick else over)
         t0 = time.perf_counter()
-        res = sweep_scene(scene, out / f"S_eff-{stiffness:g}", scene_text=text, quiet=True)
+        res = sweep_scene(scene, out / f"S_eff-{stiffness:g}", scene_text=text, quiet=True,
+                          resume=resume and (out / f"S_eff-{stiffness:g}").is_dir())
         rows.append((stiffness, res, time.perf_counter() - t0))
     lines = _head("star floc mu_crit vs S_eff (star_floc.toml)", "star", quick) + [
         "", "| S_eff | mu_crit | bracket [low, high] | trials | wall time (s) |", "| --- | --- | --- | --- | --- |"]
@@ -141,7 +152,7 @@ def rheology_scene(inputs: Path, variant: str, quick: bool = False):
     return load_scene(inputs / "rheology.toml", merge(table, {"sweep": {"parameters": params}}))
 
 
-def rheology_study(inputs: Path, out: Path, quick: bool = False, np_: int = 1) -> Path:
+def rheology_study(inputs: Path, out: Path, quick: bool = False, np_: int = 1, resume: bool = False) -> Path:
     """Every sweep of ``RHEOLOGY`` (``rheology.toml`` with its overrides) run into
     ``out/VARIANT`` and reported; ``out/report.md`` with eta_sp and the bending deviation
     of all of them against nL^3 and against 1/S_eff, with Student-t 95% error bars."""
@@ -150,7 +161,8 @@ def rheology_study(inputs: Path, out: Path, quick: bool = False, np_: int = 1) -
     for variant in RHEOLOGY:
         scene = rheology_scene(inputs, variant, quick)
         t0 = time.perf_counter()
-        sweep_scene(scene, out / variant, scene_text=text, np_=np_, quiet=True)
+        sweep_scene(scene, out / variant, scene_text=text, np_=np_, quiet=True,
+                    resume=resume and (out / variant).is_dir())
         walls[variant] = time.perf_counter() - t0
         reports[variant] = analyze_sweep(out / variant, run_pictures=not quick)
     lines = _head("rheology (rheology.toml variants)", "rheology", quick) + [
@@ -170,14 +182,15 @@ def rheology_study(inputs: Path, out: Path, quick: bool = False, np_: int = 1) -
 
 
 def run_study(name: str, inputs: str | Path = "inputs", out: str | Path | None = None, quick: bool = False,
-              np_: int = 1) -> Path:
+              np_: int = 1, resume: bool = False) -> Path:
     """Study ``name`` (``STUDIES``) from the scene files in ``inputs`` into ``out``
-    (default ``study-NAME``, ``-quick`` appended with ``quick``)."""
+    (default ``study-NAME``, ``-quick`` appended with ``quick``); ``resume`` continues
+    one that stopped there."""
     if name not in STUDIES:
         raise ValueError(f"study: must be one of {', '.join(STUDIES)}, got {name!r}")
     inputs = Path(inputs)
     if not inputs.is_dir():
         raise FileNotFoundError(f"study: no scene folder {inputs} (give --inputs, e.g. the repository's inputs/)")
-    out = Path(out or f"study-{name}{'-quick' if quick else ''}")
+    out = claim_folder(out or f"study-{name}{'-quick' if quick else ''}", resume=resume)
     out.mkdir(parents=True, exist_ok=True)
-    return {"floc": floc_study, "star": star_study, "rheology": rheology_study}[name](inputs, out, quick, np_)
+    return {"floc": floc_study, "star": star_study, "rheology": rheology_study}[name](inputs, out, quick, np_, resume)

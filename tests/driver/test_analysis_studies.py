@@ -39,3 +39,42 @@ def test_unknown_study_is_refused(capsys):
     with pytest.raises(SystemExit):
         main(["study", "nonsense"])
     assert "invalid choice" in capsys.readouterr().err
+
+
+def test_a_stopped_floc_study_resumes_with_its_finished_runs_kept(tmp_path, monkeypatch, capsys):
+    """Two quick floc scenes shortened to strain 0.2: the study stops in its second run;
+    again without --resume it is refused in one line; with --resume the first run is kept
+    as it was (its summary untouched, reported with its own wall time) and only the
+    second runs."""
+    import dataclasses
+    import json
+
+    from pyfiberlmp import studies
+    from pyfiberlmp.scenes import kind_of
+
+    monkeypatch.setattr(studies, "FLOC_SCENES", ("floc_straight", "floc_frictionless"))
+    monkeypatch.setitem(studies.QUICK, "floc", merge(QUICK["floc"], {"run": {"strain": 0.2, "dump_every": 0.1}}))
+    ran = []
+
+    def counted(scene):
+        def run(scene, request):
+            ran.append(scene.scene.name)
+            if scene.scene.name == "floc_frictionless" and len(ran) == 2:
+                raise RuntimeError("stopped")
+            return kind_of(scene).run(scene, request)
+        return dataclasses.replace(kind_of(scene), run=run)
+
+    monkeypatch.setattr(studies, "kind_of", counted)
+    out = tmp_path / "study"
+    with pytest.raises(RuntimeError, match="stopped"):
+        studies.run_study("floc", INPUTS, out, quick=True)
+    first = out / "floc_straight" / "summary.json"
+    kept = first.read_text()
+    assert main(["study", "floc", "--quick", "--inputs", str(INPUTS), "--out", str(out)]) == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    report = studies.run_study("floc", INPUTS, out, quick=True, resume=True)
+    assert ran == ["floc_straight", "floc_frictionless", "floc_frictionless"]
+    assert first.read_text() == kept
+    wall = json.loads(kept)["wall_seconds"]
+    assert f"| [floc_straight](floc_straight/report.md) | {wall:.4g} |" in report.read_text()
+    assert (out / "floc_frictionless" / "summary.json").is_file()
