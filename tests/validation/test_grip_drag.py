@@ -108,44 +108,6 @@ def test_tilted_segment_pulled_at_its_centre_has_its_own_drag(tmp_path, angle, d
     assert np.abs(local_by_id(lmp, "omega")).max() < 1e-14
 
 
-@DRIVES
-def test_grip_force_balances_the_drag_of_the_gripped_fibers_at_every_output(tmp_path, drive):
-    """Random flexible fibers, some crossing a plane: at every output, during the
-    start-up as well, the force of each side's grips equals the summed drag of
-    the fibers they hold (first-order steps: the drag of the step is that of
-    the configuration at its start, as the velocities are)."""
-    rng = np.random.default_rng(4)
-    fibers = []
-    for k in range(8):
-        f = from_rest_shape(4, L_SEG, B, theta_eq=0.2, phi_eq=0.1)
-        centre = np.array([[-X, X, 0.0][k % 3] + rng.uniform(-0.3, 0.3), rng.uniform(-5, 5), rng.uniform(-5, 5)])
-        fibers.append(f.transformed(Rotation.random(random_state=rng), centre - f.centres.mean(axis=0)))
-    lmp = make_lammps(tmp_path, fibers, [JointType(1.0, 0.67, 0.2, 0.1)],
-                      Dynamics(eta=1.0, dt=0.02, ghost_cutoff=6.0, order=1), BOX, forces=[GRIP + drive])
-    lmp.command("run 0")    # the orientations are read into atom->quat at init
-    mol = local_by_id(lmp, "molecule").astype(int)
-    # which plane each fiber crosses: its segments' axes straddle it
-    x0, hl = local_by_id(lmp, "x"), local_by_id(lmp, "d_hl")
-    px = Rotation.from_quat(local_by_id(lmp, "quat"), scalar_first=True).apply([0.0, 0.0, 1.0])[:, 0]
-    reach = hl * np.abs(px)
-    sides = []
-    for m in range(1, len(fibers) + 1):
-        held = [s for s in (-1, 1) if np.any(np.abs(x0[mol == m, 0] - s * X) < reach[mol == m])]
-        assert len(held) <= 1
-        sides.append(held[0] if held else 0)
-    sides = np.array(sides)
-    assert (sides > 0).any() and (sides < 0).any() and (sides == 0).any()
-    for _ in range(6):
-        lmp.command("run 10")
-        drag = drag_forces(lmp)
-        per_fiber = np.array([drag[mol == m, 0].sum() for m in range(1, len(fibers) + 1)])
-        scale = np.abs(per_fiber).max()
-        assert vector(lmp, 1) == pytest.approx(per_fiber[sides > 0].sum(), abs=1e-10 * scale)
-        assert vector(lmp, 2) == pytest.approx(per_fiber[sides < 0].sum(), abs=1e-10 * scale)
-        # fibers held by no grip feel no force at all
-        assert np.abs(per_fiber[sides == 0]).max() < 1e-12 * scale
-
-
 def network(tmp_path, dt, drive, stiffness=1.0):
     """Random flexible fibers, some crossing a plane (order 1), set up; with the gripped
     segments (index, side, axial coordinate of the point, the point) of the start."""
@@ -157,12 +119,43 @@ def network(tmp_path, dt, drive, stiffness=1.0):
         fibers.append(f.transformed(Rotation.random(random_state=rng), centre - f.centres.mean(axis=0)))
     lmp = make_lammps(tmp_path, fibers, [JointType(stiffness, 0.67, 0.2, 0.1)],
                       Dynamics(eta=1.0, dt=dt, ghost_cutoff=6.0, order=1), BOX, forces=[GRIP + drive])
-    lmp.command("run 0")
+    lmp.command("run 0")    # the orientations are read into atom->quat at init
     x, hl = local_by_id(lmp, "x"), local_by_id(lmp, "d_hl")
     p = Rotation.from_quat(local_by_id(lmp, "quat"), scalar_first=True).apply([0.0, 0.0, 1.0])
     held = [(i, side, (side * X - x[i, 0]) / p[i, 0], x[i] + (side * X - x[i, 0]) / p[i, 0] * p[i])
             for i in range(len(x)) for side in (-1, 1) if abs(x[i, 0] - side * X) < hl[i] * abs(p[i, 0])]
     return lmp, held
+
+
+@DRIVES
+def test_grip_force_balances_the_drag_of_the_gripped_fibers_at_every_output(tmp_path, drive):
+    """Random flexible fibers, some crossing a plane: at every output, during the
+    start-up as well, the force of each side's grips equals the summed drag of
+    the fibers they hold (first-order steps: the drag of the step is that of
+    the configuration at its start, as the velocities are)."""
+    lmp, _ = network(tmp_path, 0.02, drive)
+    mol = local_by_id(lmp, "molecule").astype(int)
+    n_fibers = int(mol.max())
+    # which plane each fiber crosses: its segments' axes straddle it
+    x0, hl = local_by_id(lmp, "x"), local_by_id(lmp, "d_hl")
+    px = Rotation.from_quat(local_by_id(lmp, "quat"), scalar_first=True).apply([0.0, 0.0, 1.0])[:, 0]
+    reach = hl * np.abs(px)
+    sides = []
+    for m in range(1, n_fibers + 1):
+        held = [s for s in (-1, 1) if np.any(np.abs(x0[mol == m, 0] - s * X) < reach[mol == m])]
+        assert len(held) <= 1
+        sides.append(held[0] if held else 0)
+    sides = np.array(sides)
+    assert (sides > 0).any() and (sides < 0).any() and (sides == 0).any()
+    for _ in range(6):
+        lmp.command("run 10")
+        drag = drag_forces(lmp)
+        per_fiber = np.array([drag[mol == m, 0].sum() for m in range(1, n_fibers + 1)])
+        scale = np.abs(per_fiber).max()
+        assert vector(lmp, 1) == pytest.approx(per_fiber[sides > 0].sum(), abs=1e-10 * scale)
+        assert vector(lmp, 2) == pytest.approx(per_fiber[sides < 0].sum(), abs=1e-10 * scale)
+        # fibers held by no grip feel no force at all
+        assert np.abs(per_fiber[sides == 0]).max() < 1e-12 * scale
 
 
 def path_error(lmp, held, t):
