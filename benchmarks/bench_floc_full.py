@@ -9,8 +9,8 @@ that already holds the finished run of the same scene (its ``summary.json``, and
 with ``--resume``, so the benchmark can be run across sittings.  From each run: wall time
 (the run's own, ``summary.json``), steps per second, the implicit steps that fell back to
 the stuck step (fix fiber/stokes' count in the log), whether it stopped, and the steady
-eta_sp, N1 and clusters of its summary.  The report states the headline against issue
-9's 30 minutes for ``floc_helix`` and where the time goes (docs/performance.md, "The
+eta_sp, N1 and clusters of its summary.  The report states the headline against the
+target of 30 minutes for ``floc_helix`` and where the time goes (docs/performance.md, "The
 implicit step on one rank").  ``--quick``: every scene to strain 2 (1000 steps), into
 ``OUT/floc_full_quick``.
 """
@@ -26,7 +26,7 @@ from pyfiberlmp.scenes import load_scene
 
 INPUTS = Path(__file__).resolve().parents[1] / "inputs"
 SCENES = ("floc_helix", "floc_straight", "floc_frictionless", "floc_flexible")
-HEADLINE_S = 30 * 60.0        # issue 9: floc_helix to strain 1500 in under 30 minutes
+HEADLINE_S = 30 * 60.0        # the target: floc_helix to strain 1500 in under 30 minutes
 QUICK_STRAIN = 2.0
 FALLBACKS = re.compile(r"implicit contacts: (\d+) of (\d+) steps since the fix was defined fell back")
 
