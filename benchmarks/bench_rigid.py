@@ -11,7 +11,8 @@
   TGT) and the Tirado-Garcia de la Torre fits against that limit; for p = 2, linear and
   quadratic extrapolations over sliding windows of shells,
 - Jeffery B of a straight bead-shell fiber against the free-draining segment chain,
-- bead shells of curved and kinked tubes: count against 1/spacing^2 (issue 14),
+- bead shells of curved and kinked tubes: count against 1/spacing^2 (a shell that
+  loses the beads on the inside of a bend falls below it),
 - the U (arc 180) at r_p = 5 against the 135 and 240 degree arcs, at the shipped
   scene's spacings and converged (default series, quadratic),
 - the shipped catalog (inputs/rigid_shapes.toml) at r_p = 50: time per shape, bead

@@ -29,7 +29,8 @@ _FALLBACK_STRAIN = 200.0
 # 0.7-0.45 b. The extrapolation step beyond the finest shell, always: healthy coarse
 # series step 0.2-0.5 (the stresslet entries move most); a shell that lost beads gives
 # a small change of bead radius with a large change of resistance, and steps of 3 and
-# more (the U of issue 14). The change between the two finest shells is reported too.
+# more (the U at r_p = 5 when its shells lost the beads on the inside of the bend). The
+# change between the two finest shells is reported too.
 RESIDUAL_TOL = 0.01
 STEP_TOL = 1.0
 # Jeffery B of the catalog's shape families: all are elongated open fibers, which

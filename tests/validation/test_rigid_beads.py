@@ -1,4 +1,5 @@
-"""Bead shells of rigid tubes (issue 14) and the sweep's extrapolation guards.
+"""Bead shells of curved and kinked rigid tubes (a U once lost the beads on the inside of
+its bend) and the sweep's extrapolation guards.
 
 Geometry: the tube of radius b around a polyline is the set of points at distance b
 from it (union of capsules), so "on the surface", "inside" and "covered" are checked
@@ -18,7 +19,7 @@ from pyfiberlmp.rigid.resistance import extrapolate
 # Spacings (units of b) of the shipped scene and of the default series.
 SPACINGS = (0.7, 0.55, 0.45)
 
-# A few shapes spanning the catalog's range: the tight U at r_p = 5 of the issue, an
+# A few shapes spanning the catalog's range: the tight U at r_p = 5 (arc 180), an
 # almost closed arc, a coil whose curvature radius is close to b, sharp kinks, r_p = 50.
 CASES = [
     ("arc180", lambda: shapes.Centreline.arc(1.0, np.pi), 5.0),
@@ -88,7 +89,8 @@ def test_beads_cover_the_surface(shells, name):
 
 
 def test_u_keeps_its_inner_beads(shells):
-    """The issue's failure: the U at r_p = 5 gains beads like the straight fiber does."""
+    """The U at r_p = 5, whose shells once lost the beads on the inside of the bend, gains
+    beads like the straight fiber does."""
     _, b, sh = shells["arc180"]
     straight = [tube_shell(shapes.Centreline.straight(1.0), b, h * b).n for h in SPACINGS]
     assert sh[1].n / sh[0].n == pytest.approx(straight[1] / straight[0], rel=0.05)
