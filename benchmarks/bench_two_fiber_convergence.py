@@ -1,6 +1,7 @@
-"""Two-fiber scene against n_seg (issue 10 acceptance): slip time, departure time and
-angle for drag fiber and drag segment, inputs/two_fiber_contact.toml with
-mu_s = mu_k = 0.38 (the issue's table).  Usage:
+"""Two-fiber scene against n_seg (the times should change by < 2 % and the angles by
+< 0.5 deg from n_seg 10 to 20): slip time, departure time and angle for drag fiber and
+drag segment, inputs/two_fiber_contact.toml with mu_s = mu_k = 0.38 (the friction of the
+case that convergence is asked for).  Usage:
     python benchmarks/bench_two_fiber_convergence.py [OUT_DIR] [n_seg ...]
 Writes OUT_DIR/two_fiber_convergence.md."""
 from __future__ import annotations

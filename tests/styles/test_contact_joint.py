@@ -163,7 +163,8 @@ def test_a_contact_sliding_over_a_joint_keeps_its_friction(tmp_path):
 
 
 def test_two_fiber_slip_is_the_same_from_a_joint_and_from_a_segment_middle(tmp_path):
-    # issue 10: slip time and angle change by < 2 % and < 0.5 deg from n_seg 10 to 20.
+    # the two-fiber scene's convergence: slip time and angle change by < 2 % and < 0.5 deg
+    # from n_seg 10 to 20.
     # The contact (0.3 L/2 from the centre) is mid-segment at n_seg = 10 and on a joint
     # at n_seg = 20; started at 15 deg, 3 deg below the slip angle, to keep the run short
     res = {}

@@ -98,7 +98,7 @@ def test_step_from_the_stability_limit_and_the_given_step_checked():
     the friction spring and the repulsion; or the plugin's per-segment refusal); a given
     step beyond the limit is refused naming it in seconds; longer fibers, which the old
     fixed default step made unstable, get a stable default, and their given step is the
-    one checked (issue 10: 4 mm fibers were refused whatever run.dt said)."""
+    one checked (before, 4 mm fibers were refused whatever run.dt said)."""
     c = TwoFiberContact(e0=0.5 * HALF, theta0=math.radians(3.0), mu_s=0.5, mu_k=0.4)
     zeta_perp, zeta_rot = chain_coefficients(c)
     d = c.chain_drag()
@@ -146,13 +146,13 @@ def test_fine_chains_have_no_self_contacts_and_a_full_summary(tmp_path, n_seg):
 
 
 def test_slip_and_departure_converge_with_n_seg(tmp_path):
-    """Fiber-level drag: the times are the fiber's, not the chain's (issue 10: with the
-    per-segment drag the slip time grew 11.8 -> 22.2 s from n_seg 5 to 25).  The
+    """Fiber-level drag: the times are the fiber's, not the chain's (with the per-segment
+    drag the slip time grew 11.8 -> 22.2 s from n_seg 5 to 25).  The
     scene's contact (0.3 L/2 from the centre) starts inside a segment at n_seg 10 and
     on a joint at n_seg 20, where both segments touch the fixed fiber: one contact
-    shared between them (docs/model.md section 5.1) gives the same times.  The issue's
-    friction, mu_s = mu_k = 0.38 (counted twice, the joint's contact slipped 8 % later
-    and 1 deg steeper at n_seg 20)."""
+    shared between them (docs/model.md section 5.1) gives the same times.  The
+    friction of the case this convergence is asked for, mu_s = mu_k = 0.38 (counted twice,
+    the joint's contact slipped 8 % later and 1 deg steeper at n_seg 20)."""
     runs = [run_scene(load_scene(INPUT, {"fibers": {"n_seg": n}, "contact": {"mu_s": 0.38, "mu_k": 0.38}}),
                       tmp_path / str(n), quiet=True) for n in (10, 20)]
     a, b = runs
