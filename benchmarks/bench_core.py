@@ -1,5 +1,5 @@
-"""Fiber mechanics core: time step against stiffness, accuracy against step
-and resolution, cost per segment-step (issue "Fiber mechanics core")."""
+"""Fiber mechanics core (segments, joints and drag, without contacts): time step
+against stiffness, accuracy against step and resolution, cost per segment-step."""
 from __future__ import annotations
 
 import tempfile

@@ -22,7 +22,7 @@ def test_straight_fiber_excludes_pairs_within_cutoff_plus_radius(n):
     want = {(i, j) for i in range(n) for j in range(i + 1, n)
             if j == i + 1 or 2 * l * (j - i - 1) - 2 * B < H + B}
     assert got == want
-    if n == 30:     # the case: segments two apart at a gap equal to the cutoff
+    if n == 30:     # gap 20 um (the cutoff) two apart: excluded; 120 um three apart: kept
         assert (0, 2) in got and (0, 3) not in got
 
 
