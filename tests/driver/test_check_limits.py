@@ -1,8 +1,8 @@
-"""``pyfiberlmp check`` on the star and handsheet kinds (issue 11): the step in use, each
-stable step of the contact law (a segment pushed by F0 moves less than two radii,
-dt F0 / zt_perp < 2 b; the friction spring dt kt / zt_par <= 10, fix fiber/stokes's
-limit), the piston's dt a load / drag < 1, step counts and sizes; an unstable step
-given to a handsheet is refused naming the field."""
+"""``pyfiberlmp check`` on the star and handsheet kinds, judged before LAMMPS runs them:
+the step in use, each stable step of the contact law (a segment pushed by F0 moves less
+than two radii, dt F0 / zt_perp < 2 b; the friction spring dt kt / zt_par <= 10, fix
+fiber/stokes's limit), the piston's dt a load / drag < 1, step counts and sizes; an
+unstable step given to a handsheet is refused naming the field."""
 import math
 import tomllib
 from pathlib import Path

@@ -1,6 +1,6 @@
-"""Every CLI error is one line on stderr with exit code 2, and ``check`` refuses what
-LAMMPS would fail later (issue 11): unstable steps, step counts and bin counts over
-LAMMPS's int, memory, a contact range over half the box, inexact run lengths."""
+"""Every CLI error is one line on stderr with exit code 2, and ``check`` refuses, before
+anything runs, what LAMMPS would fail later: unstable steps, step counts and bin counts
+over LAMMPS's int, memory, a contact range over half the box, inexact run lengths."""
 import os
 import re
 import time

@@ -1,6 +1,6 @@
-"""Outputs that need no guessing (issue 11): the stress file names its columns, and the
-thermo output prints sums as they are (thermo_modify norm no), so the log and the
-stress file agree."""
+"""Outputs that need no guessing (read without knowing the deck that wrote them): the
+stress file names its columns, and the thermo output prints sums as they are
+(thermo_modify norm no), so the log and the stress file agree."""
 from pathlib import Path
 
 import numpy as np

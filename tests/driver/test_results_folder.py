@@ -1,7 +1,7 @@
-"""Results folders hold one run (issue 11): a folder with another run's files is refused
-unless --overwrite or --resume; checkpoints name the scene that wrote them; --resume
-falls back past unreadable checkpoints; a resumed folder equals the uninterrupted one,
-file for file."""
+"""Results folders hold one run, so every file in one is that run's: a folder with
+another run's files is refused unless --overwrite or --resume; checkpoints name the
+scene that wrote them; --resume falls back past unreadable checkpoints; a resumed
+folder equals the uninterrupted one, file for file."""
 import re
 import shutil
 from pathlib import Path

@@ -1,4 +1,4 @@
-"""Where a run is split (issue 11, item 4).
+"""Where a run is split, and how often it writes outputs, do not change the trajectory.
 
 Measured before the fix: in shear, a LAMMPS run's setup moved the segments of fibers
 that cross the tilted y boundary: 6 runs of 3 steps against one of 18 left segments up to

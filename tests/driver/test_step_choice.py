@@ -1,8 +1,9 @@
 """The contact scheme of a scene file (``[contacts] scheme``, ``tol``) and the step the
-driver takes when ``[run] dt`` is left out (issue 9, step choice): implicit contacts take
-the accuracy step ``dt = 1 / (a gammadot l_seg)`` (the flow moves a segment's ends apart
-by one decay length 1/a of the repulsion per step), explicit contacts half their smallest
-stable or monotone step, both rounded down to whole steps per ``output_every``."""
+driver takes when ``[run] dt`` is left out (docs/driver.md, "Step choice"): implicit
+contacts take the accuracy step ``dt = 1 / (a gammadot l_seg)`` (the flow moves a
+segment's ends apart by one decay length 1/a of the repulsion per step), explicit
+contacts half their smallest stable or monotone step, both rounded down to whole steps
+per ``output_every``."""
 import math
 from pathlib import Path
 

@@ -1,8 +1,9 @@
-"""Where a run is split does not change the trajectory (issue 11, item 4): a dense
-sheared system with frictional contacts and fibers across the tilted boundaries, run
-as one run of 502 steps, as 251 + 251, as 251 + 251 'pre no' and through a restart file,
-on 1 and 2 ranks (tests/split_trajectory.py); the box flips twice, the first time on the
-step after the split.  Before the fix the in-run step saw the box
+"""Where a run is split does not change the trajectory (the driver runs from checkpoint
+to checkpoint and resumes from restart files): a dense sheared system with frictional
+contacts and fibers across the tilted boundaries, run as one run of 502 steps, as 251 +
+251, as 251 + 251 'pre no' and through a restart file, on 1 and 2 ranks
+(tests/split_trajectory.py); the box flips twice, the first time on the step after the
+split.  Before the fix the in-run step saw the box
 tilt of the previous step (fix deform sets it in end_of_step) and a setup the current
 one, and a setup turned sliding contacts to sticking ones: N + N was 2e-4 off in
 position after 40 steps; 'pre no' kept fix deform's start of the previous run."""
