@@ -67,7 +67,7 @@ def run_scene(name: str, root: Path, quick: bool) -> dict:
 def markdown(rows: list[dict], quick: bool) -> str:
     lines = [f"`pyfiberlmp run inputs/NAME.toml` on one rank{' to strain 2 (--quick)' if quick else ''}; "
              "wall time of the run itself; eta_sp and N1 (eta0 gammadot) steady, from half the run on, "
-             "+/- the standard deviation of the samples.", "",
+             "+/- the standard deviation of the samples; the largest contact cluster at the end.", "",
              "| scene | steps | dt | wall (min) | steps/s | fallback steps | eta_sp | N1 | largest cluster |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -75,7 +75,7 @@ def markdown(rows: list[dict], quick: bool) -> str:
             lines.append(f"| {r['scene']} | stopped: {r['error']} | | | | | | | |")
             continue
         lines.append(f"| {r['scene']} | {r['steps']} | {r['dt']:g} | {r['wall_s'] / 60:.1f} | {r['steps_per_s']:.0f} | "
-                     f"{r['fallbacks']} | {r['eta_sp']:.3f} +/- {r['eta_sp_std']:.3f} | {r['N1']:.2f} | "
+                     f"{r['fallbacks']} | {r['eta_sp']:.3f} +/- {r['eta_sp_std']:.3f} | {r['N1']:.3g} | "
                      f"{r['largest_cluster']} of {r['n_fibers']} |")
     helix = next((r for r in rows if r["scene"] == "floc_helix" and "error" not in r), None)
     if helix and not quick:
