@@ -1,6 +1,9 @@
 """Shared test helpers on top of pyfiberlmp.system and pyfiberlmp.model."""
 from __future__ import annotations
 
+import subprocess
+import sys
+
 from pathlib import Path
 
 import numpy as np
@@ -31,3 +34,10 @@ def make_lammps(tmp_path: Path, fibers: list[Fiber], joint_types: list[JointType
 def state(lmp) -> tuple[np.ndarray, np.ndarray]:
     """Positions and quaternions ordered by atom ID (serial runs)."""
     return local_by_id(lmp, "x"), local_by_id(lmp, "quat")
+
+
+def run_under_mpirun(script: Path, ranks: int, *args: str, timeout: float = 300.0) -> None:
+    """``script`` run by this Python under the venv's ``mpirun -np ranks`` (raises if it fails)."""
+    mpirun = Path(sys.executable).parent / "mpirun"
+    subprocess.run([str(mpirun), "-np", str(ranks), sys.executable, str(script), *args], check=True, timeout=timeout,
+                   capture_output=True)

@@ -1,20 +1,20 @@
 """The handsheet kind on 1 and 2 MPI ranks (handsheet_kind_mpi.py): its press and
 its pull, with the gathers (segments, contacts) and the cut across the ranks, give
 the same run to round-off."""
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from fiberlab import run_under_mpirun  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 
 
 def run(ranks: int, out: Path, implicit: bool) -> dict:
-    mpirun = Path(sys.executable).parent / "mpirun"
-    subprocess.run([str(mpirun), "-np", str(ranks), sys.executable, str(HERE / "handsheet_kind_mpi.py"), str(out)]
-                   + (["implicit"] if implicit else []), check=True, timeout=300, capture_output=True)
+    run_under_mpirun(HERE / "handsheet_kind_mpi.py", ranks, str(out), *(["implicit"] if implicit else []))
     return dict(np.load(out / f"kind-{ranks}{'-implicit' if implicit else ''}.npz"))
 
 

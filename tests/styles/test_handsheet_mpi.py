@@ -1,20 +1,20 @@
 """A pressing and pulling run (walls with friction, piston, contacts with
 friction, the cut of the cell, grips), with segments moving between the ranks,
 gives the same trajectory on 1 and 2 MPI ranks."""
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from fiberlab import run_under_mpirun  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 
 
 def run(ranks: int, out: Path, implicit: bool) -> dict:
-    mpirun = Path(sys.executable).parent / "mpirun"
-    subprocess.run([str(mpirun), "-np", str(ranks), sys.executable, str(HERE / "handsheet_mpi.py"), str(out)]
-                   + (["implicit"] if implicit else []), check=True, timeout=300, capture_output=True)
+    run_under_mpirun(HERE / "handsheet_mpi.py", ranks, str(out), *(["implicit"] if implicit else []))
     return dict(np.load(out / f"state-{ranks}{'-implicit' if implicit else ''}.npz"))
 
 

@@ -1,19 +1,19 @@
 """One and two MPI ranks give the same trajectory, with fibers crossing the
 rank boundary and the sheared periodic boundaries through box flips."""
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from fiberlab import run_under_mpirun  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 
 
 def run(ranks: int, out: Path, nsteps: int) -> dict:
-    mpirun = Path(sys.executable).parent / "mpirun"
-    subprocess.run([str(mpirun), "-np", str(ranks), sys.executable, str(HERE.parent / "mpi_trajectory.py"), str(out),
-                    str(nsteps)], check=True, timeout=600, capture_output=True)
+    run_under_mpirun(HERE.parent / "mpi_trajectory.py", ranks, str(out), str(nsteps), timeout=600)
     return dict(np.load(out / f"state-{ranks}.npz"))
 
 
