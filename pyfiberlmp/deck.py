@@ -47,6 +47,10 @@ class Dynamics:
     frozen_ids: tuple[int, ...] = ()
     skin: float = 0.1
     drag: str = "segment"            # 'fiber': fiber-level drag (docs/model.md section 3.4)
+    # fix balance every this many steps (0: never): the ranks' sub-boxes shifted to equal
+    # atom counts, which the sheared structure keeps unbalancing; on one rank a neighbor
+    # rebuild every so many steps
+    balance_every: int = 0
 
     def __post_init__(self) -> None:
         check(self.drag in ("segment", "fiber"), "Dynamics.drag", f"must be 'segment' or 'fiber', got {self.drag!r}")
@@ -55,6 +59,8 @@ class Dynamics:
             check(value is None and name == "ghost_cutoff" or value > 0, f"Dynamics.{name}",
                   f"must be > 0, got {value}")
         check(self.order in (1, 2), "Dynamics.order", f"must be 1 or 2, got {self.order}")
+        check(isinstance(self.balance_every, int) and self.balance_every >= 0, "Dynamics.balance_every",
+              f"must be a whole number of steps >= 0, got {self.balance_every!r}")
 
 
 CONTACT_SCHEMES = ("explicit", "implicit")
@@ -140,6 +146,9 @@ class Deck:
         ]
         if d.shear_rate:
             cmds.append(f"fix shear all deform 1 xy erate {num(d.shear_rate)} remap v flip yes")
+        if d.balance_every:
+            # rebalanced when the busiest rank has 5% more atoms than the mean, to within 2%
+            cmds.append(f"fix balance all balance {int(d.balance_every)} 1.05 shift xyz 10 1.02")
         fix = f"fix dyn all fiber/stokes {num(d.eta)}"
         implicit_contacts = self.contacts is not None and self.contacts.implicit
         # fix fiber/stokes solves implicit contacts in first-order steps only

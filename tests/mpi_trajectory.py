@@ -1,4 +1,4 @@
-"""Run a sheared multi-fiber system and save the final state (used by
+"""Run a sheared multi-fiber system, its ranks rebalanced, and save the final state (used by
 test_mpi.py under 1 and 2 MPI ranks).  Usage: mpi_trajectory.py OUTDIR NSTEPS"""
 import sys
 from pathlib import Path
@@ -28,7 +28,8 @@ def main(out: Path, nsteps: int) -> None:
         write_data(data, fibers, Box.cube(side, triclinic=True))
     comm.Barrier()
     jt = JointType(kb=0.5, kt=0.33, theta_eq=0.1, phi_eq=0.05)
-    deck = Deck(str(data), [jt], Dynamics(eta=1.0, dt=0.01, shear_rate=1.0))
+    # rebalanced every 50 steps: on 2 ranks the sub-boxes' boundary moves with the fibers
+    deck = Deck(str(data), [jt], Dynamics(eta=1.0, dt=0.01, shear_rate=1.0, balance_every=50))
     lmp = pyfiberlmp.lammps_instance(comm=comm)
     for c in deck.setup_commands():
         lmp.command(c)
@@ -36,9 +37,11 @@ def main(out: Path, nsteps: int) -> None:
     x = np.array(lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)
     q = np.array(lmp.gather_atoms("quat", 1, 4)).reshape(-1, 4)
     tilt = lmp.extract_box()[2]
+    # where rank 0's sub-box ends in each dimension, in box fractions (1 on one rank)
+    cut = np.array(lmp.extract_global("subhi_lambda")[:3])
     flips = int(round(abs(nsteps * 0.01 * side - tilt) / side))
     if comm.rank == 0:
-        np.savez(out / f"state-{comm.size}.npz", x=x, q=q, flips=flips, box=side)
+        np.savez(out / f"state-{comm.size}.npz", x=x, q=q, flips=flips, box=side, cut=cut)
     lmp.close()
 
 

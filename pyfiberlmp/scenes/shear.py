@@ -32,6 +32,9 @@ from .shear_limits import MAX_INT, ShearLimits
 SHAPES = ("straight", "arc", "helix", "kinked", "points")
 # random placement of rods jams near phi r_p ~ 5 (Philipse 1996); stay well below
 MAX_PHI_RP = 3.0
+# the ranks' sub-boxes are rebalanced every this much strain: the shear carries fibers
+# across them (on 2 ranks floc_helix at strain 800 had 457 and 343 atoms, 1.14x the mean)
+BALANCE_STRAIN = 0.5
 
 
 @dataclass(frozen=True)
@@ -256,8 +259,8 @@ class ShearScene(ShearLimits):
         placed, jtypes = fb.joint_table(sus.fibers, [self.fibers.stiffness] * n, self.fibers.poisson)
         skin = self.skin
         run = self.stepped_run
-        dyn = Dynamics(1.0, run.dt,
-                       shear_rate=1.0, implicit=run.implicit, skin=skin)
+        dyn = Dynamics(1.0, run.dt, shear_rate=1.0, implicit=run.implicit, skin=skin,
+                       balance_every=max(1, round(BALANCE_STRAIN / run.dt)))
         files = RunFiles(Path(), self.scene.name)
         deck = Deck(files.data.name, jtypes, dyn, contacts=self.contacts)
         prog = Program(deck, self.scene.name, **run.program_counts(), scene_id=scene_id(self))

@@ -1,5 +1,5 @@
 """One and two MPI ranks give the same trajectory, with fibers crossing the
-rank boundary and the sheared periodic boundaries through box flips."""
+rank boundary (moved by fix balance) and the sheared periodic boundaries through box flips."""
 import sys
 from pathlib import Path
 
@@ -22,6 +22,8 @@ def test_one_and_two_ranks_agree(tmp_path):
     a = run(1, tmp_path, 1000)
     b = run(2, tmp_path, 1000)
     assert a["flips"] >= 1
+    # fix balance moved the boundary between the two ranks' sub-boxes off the middle
+    assert np.abs(b["cut"] - 0.5).min() > 1e-3
     side = float(a["box"])
     d = a["x"] - b["x"]
     d -= side * np.round(d / side)     # same point of the periodic box (coarse: the box is tilted)
