@@ -285,6 +285,7 @@ class Frame:
     box: np.ndarray          # edge matrix, columns a, b, c
     origin: np.ndarray
     columns: dict[str, np.ndarray]
+    periodic: tuple[bool, bool, bool]    # the dump's boundary flags ("pp": periodic) along x, y, z
 
     @property
     def axes(self) -> np.ndarray:
@@ -316,7 +317,7 @@ def read_dump(path: str | Path) -> list[Frame]:
         order = np.argsort(data[:, names.index("id")])
         cols = {nm: data[order, k] for k, nm in enumerate(names)}
         h = np.array([[xhi - xlo, xy, xz], [0.0, yhi - ylo, yz], [0.0, 0.0, zhi - zlo]])
-        frames.append(Frame(step, h, np.array([xlo, ylo, zlo]), cols))
+        frames.append(Frame(step, h, np.array([xlo, ylo, zlo]), cols, tuple(f == "pp" for f in head[-3:])))
         i += 9 + n
     return frames
 
