@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from ..fibers import quat_axes
-from ..handsheet import LoadSearch, Pull, Rest
-from ..render import plot_panels, plot_series, snapshot
+from ..handsheet import LoadSearch, Pull, Rest, grips
+from ..render import binned, plot_panels, plot_series, sheet_map, sheet_reference
 from ..results import RunFiles, read_dump
 from ..tables import check
 
@@ -19,13 +19,6 @@ if typing.TYPE_CHECKING:
 
 
 # ---- analysis --------------------------------------------------------------------
-
-def binned(x: np.ndarray, y: np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray]:
-    """Means of x and y over consecutive bins of ``width`` in x (empty bins dropped)."""
-    k = np.floor(x / width + 1e-9).astype(int)
-    keys = np.unique(k)
-    return np.array([x[k == b].mean() for b in keys]), np.array([y[k == b].mean() for b in keys])
-
 
 def initial_slope(x: np.ndarray, y: np.ndarray, upto: float) -> float:
     """Least-squares slope of y over x in [0, upto] (the drag at zero strain is the intercept)."""
@@ -91,16 +84,31 @@ def report(scene: HandsheetScene, files: RunFiles, search: LoadSearch, rest: Res
                strength_eta=float(ye[peak]), strength_EY=float(yy[peak]), strain_at_strength=float(xs[peak]),
                wall_seconds=wall["formation"] + wall["elongation"], wall_seconds_formation=wall["formation"],
                wall_seconds_elongation=wall["elongation"],
-               formation_restart=rest.restart, elongation_restart=pull.restart,
-               snapshots=[])
+               formation_restart=rest.restart, elongation_restart=pull.restart)
     plot_panels(xs, {"T / (eta0 u_p L)": ye, "T / (E_Y b^2)": yy}, "strain", files.path("-curve.png"),
                 f"{name}: phi {rest.phi:.3g}, S_eff {f.stiffness:g}, mu_s {scene.contacts.mu_s:g}",
                 {"strength": float(xs[peak])})
     plot_series(zc, {"phi(z)": phi_z}, "z [L]", files.path("-profile.png"), f"{name}: formed sheet")
-    for k, (eps, dump) in enumerate(pull.snapshots):
-        frame = read_dump(dump)[-1]
-        png = snapshot(frame, files.path(f"-strain-{k}.png"), f"{name}, strain {eps:.3f}")
-        out["snapshots"].append(dict(strain=eps, picture=png.name, dump=dump))
+    grip = grips(scene)
+    pictures = snapshot_maps(name, [(eps, read_dump(dump)[-1]) for eps, dump in pull.snapshots], (grip.x1, grip.x2),
+                             files.path)
+    out["snapshots"] = [dict(strain=eps, picture=png.name, dump=dump)
+                        for (eps, dump), png in zip(pull.snapshots, pictures)]
+    return out
+
+
+def snapshot_maps(name: str, shots: list[tuple[float, object]], planes: tuple[float, float], path) -> list[Path]:
+    """The pictures ``path("-strain-K.png")`` of a pull's snapshots ``(strain, frame)``: the
+    first (strain 0) as the reference of the others, each later one as its displacement map
+    (render.sheet_map) since the first; ``planes``: the grips at strain 0."""
+    out = []
+    for k, (eps, frame) in enumerate(shots):
+        png = path(f"-strain-{k}.png")
+        if k == 0:
+            out.append(sheet_reference(frame, png, planes, f"{name}, strain {eps:.3f}: reference\n(fibers coloured "
+                                       "one by one, grips dashed)"))
+        else:
+            out.append(sheet_map(frame, shots[0][1], png, planes, eps, f"{name}, strain {eps:.3f}"))
     return out
 
 
@@ -146,8 +154,12 @@ def write_report(scene: HandsheetScene, out: Path, cases: list[dict], curves: di
         if c["same_as"] is None:
             lines += [f"- case {c['case']}: {name} failed: {msg}" for name, msg in c["failed"].items()]
     lines += ["", "![curves](curves.png)", "", "## Snapshots", "",
-              "The first replicate of each case at the strains of its snapshots (fibers coloured one by one; a "
-              "fracture zone opens across x between the grips).", ""]
+              "The first replicate of each case at the strains of its snapshots: at strain 0 the sheet seen from "
+              "above, fibers coloured one by one (the reference); then (a) the same view coloured by each "
+              "segment's x-displacement since strain 0 over the grips' (-1 at one grip, +1 at the other) and "
+              "(b) that ratio binned in x at strain 0, against the uniform stretch (dashed): a fracture zone "
+              "across x between the grips is a step of the profile, where the colour turns over a narrow band.",
+              ""]
     for c in cases:
         if c["same_as"] is None and c["folders"]:
             run = c["folders"][0]
