@@ -114,6 +114,14 @@ def snapshot_maps(name: str, shots: list[tuple[float, object]], planes: tuple[fl
 
 # ---- the report of a sweep -------------------------------------------------------
 
+# the caption of the snapshots in report.md
+SNAPSHOTS_TEXT = ("The first replicate of each case at the strains of its snapshots: at strain 0 the sheet seen "
+                  "from above, fibers coloured one by one (the reference); then (a) the same view coloured by each "
+                  "segment's x-displacement since strain 0 over the grips' (-1 at one grip, +1 at the other) and "
+                  "(b) that ratio binned in x at strain 0, against the uniform stretch (dashed): a fracture zone "
+                  "across x between the grips is a step of the profile, where the colour turns over a narrow band.")
+
+
 def write_report(scene: HandsheetScene, out: Path, cases: list[dict], curves: dict) -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -153,13 +161,7 @@ def write_report(scene: HandsheetScene, out: Path, cases: list[dict], curves: di
     for c in cases:
         if c["same_as"] is None:
             lines += [f"- case {c['case']}: {name} failed: {msg}" for name, msg in c["failed"].items()]
-    lines += ["", "![curves](curves.png)", "", "## Snapshots", "",
-              "The first replicate of each case at the strains of its snapshots: at strain 0 the sheet seen from "
-              "above, fibers coloured one by one (the reference); then (a) the same view coloured by each "
-              "segment's x-displacement since strain 0 over the grips' (-1 at one grip, +1 at the other) and "
-              "(b) that ratio binned in x at strain 0, against the uniform stretch (dashed): a fracture zone "
-              "across x between the grips is a step of the profile, where the colour turns over a narrow band.",
-              ""]
+    lines += ["", "![curves](curves.png)", "", "## Snapshots", "", SNAPSHOTS_TEXT, ""]
     for c in cases:
         if c["same_as"] is None and c["folders"]:
             run = c["folders"][0]
