@@ -74,11 +74,14 @@ REPORTED = ("modulus_EY", "strength_EY", "strain_at_strength", "contacts_per_fib
 
 
 def repeats(cases: list[tuple[dict, list[HandsheetScene]]]) -> list[int | None]:
-    """Per case, the earlier case it equals (same tables but the scene's name), or None."""
+    """Per case, the earlier case it equals (the same fibers and the same other tables but
+    the scene's name), or None.  Fibers compare by their rest shape: a U of curvature
+    radius R is the U of joint bend (L / n_seg) / R."""
     seen: dict[tuple, int] = {}
     out = []
     for i, (_, reps) in enumerate(cases):
-        key = tuple(getattr(reps[0], n) for n in ("fibers", "contacts", "sheet", "formation", "elongation"))
+        key = (reps[0].fibers.rest_shape(),
+               *(getattr(reps[0], n) for n in ("contacts", "sheet", "formation", "elongation")))
         first = seen.setdefault(key, i)
         out.append(None if first == i else first)
     return out

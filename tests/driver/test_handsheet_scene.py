@@ -258,6 +258,11 @@ def test_sweep_groups_give_their_cases_in_order_and_repeats_run_once():
     assert cases[0][1][0].contacts.mu_s == 0.0 and cases[3][1][1].fibers.stiffness == 3.0
     assert [r.scene.name for r in cases[2][1]] == ["tiny-c2-r0", "tiny-c2-r1"]
     assert repeats(cases) == [None, None, 1, None]      # mu_s 0.5 / stiffness 1 are the base scene
+    # a U given by its curvature radius is the U of the joint bend it makes, (L / n_seg) / R
+    table_u = dict(table, fibers=dict(table["fibers"], shape="U", n_seg=4), sweep={"replicates": 2, "groups": [
+        {"name": "shape", "parameters": {"fibers.theta_eq": [0.125]}},
+        {"name": "radius", "parameters": {"fibers.curvature_radius": [2.0, 1.0]}}]})
+    assert repeats(parse_scene(table_u).cases()) == [None, 0, None]
     for bad, field in [({"parameters": {"fibers.stiffness": [1.0]}}, "sweep.groups"),
                        ({"paired": True}, "sweep.paired")]:
         with pytest.raises(ValueError, match=field.replace(".", r"\.")):
