@@ -9,7 +9,7 @@
 - not ``quick``: ``benchmarks/handsheet_sheet.toml``, the study's size (229 fibers of r_p 75,
   12 diameters at phi 0.05), formed and pulled once (or where it failed): phi, thickness, contacts per fiber, the
   load search and the wall time per stage.  Its ``[[sweep.groups]]`` (``pyfiberlmp sweep
-  benchmarks/handsheet_sheet.toml``, 10 distinct cases x 2 replicates) is the full study;
+  benchmarks/handsheet_sheet.toml``, 9 distinct cases x 2 replicates) is the full study;
   it costs about 20 times this run.
 """
 from __future__ import annotations
