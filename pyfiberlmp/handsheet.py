@@ -239,19 +239,23 @@ def segments_of(lmp, comm=None) -> dict:
 
 # a stage halves its step at most this often, and doubles it back after this many spans
 MAX_HALVINGS, CALM_BLOCKS = 6, 10
+# the stops a smaller step cures: fix fiber/stokes' joint opened in one step, and fix
+# fiber/wall's segment axis through a plane (a landing overshot by the walls' linearized law)
+STEP_STOPS = ("opened by", "passed the plane")
 
 
 class Spans:
     """Runs a stage in spans of time at the step ``dt``, halving it where fix fiber/stokes
-    stops because a joint opened in one step (a segment turned too far): the span is
+    stops because a joint opened in one step (a segment turned too far) or fix fiber/wall
+    because a segment's axis went through its plane (STEP_STOPS): the span is
     run again from the state :meth:`keep` stored last (a restart file), at half the
     step, down to ``dt / 2**MAX_HALVINGS``; ``CALM_BLOCKS`` spans without a stop double
     it again, up to ``dt``.  The stage's physics holds no step (the piston's drag, the
     grips' speed), so a smaller step only resolves the same motion more finely.
     ``reopen(restart, dt)`` gives a LAMMPS instance continuing from ``restart`` (first
     ``start``, the state ``lmp`` began from).  On
-    several ranks the stop is one rank's (fix fiber/stokes stops on the rank that solves
-    the fiber), so there it ends the run.  ``halvings`` logs every span run again."""
+    several ranks the stop is one rank's (the fix stops on the rank that holds the fiber
+    or segment), so there it ends the run.  ``halvings`` logs every span run again."""
 
     def __init__(self, lmp, dt: float, reopen, stem: str, comm, halvings: list, start: str | None = None):
         self.lmp, self.dt0, self.dt, self.reopen, self.stem, self.comm = lmp, dt, dt, reopen, stem, comm
@@ -264,7 +268,8 @@ class Spans:
             try:
                 self.lmp.command(f"run {n} {'' if self.fresh else 'pre no '}post no")
             except Exception as e:    # noqa: BLE001 - LAMMPS raises a bare Exception
-                if "opened by" not in str(e) or self.comm is not None or self.dt <= self.dt0 / 2**MAX_HALVINGS:
+                if (not any(m in str(e) for m in STEP_STOPS) or self.comm is not None
+                        or self.dt <= self.dt0 / 2**MAX_HALVINGS):
                     raise
                 self.lmp.close()
                 self.dt, self.calm, self.fresh = 0.5 * self.dt, 0, True

@@ -291,17 +291,22 @@ def test_shipped_scene_sweep_table_is_valid():
         parse_scene(table)
 
 
+OPENED = "ERROR on proc 0: fix fiber/stokes: joint 1-2 of fiber 1 opened by 0.6 radii"
+PASSED = ("ERROR on proc 0: fix fiber/wall piston: the axis of segment 25 (fiber 5) passed the plane at step "
+          "6746 (cap gap -1.02 radii)")
+
+
 class FakeLammps:
     """Runs nothing: logs the commands, and stops the runs listed in ``stops`` (by their
-    order) as fix fiber/stokes does on an opened joint."""
+    order) with ``error`` (as fix fiber/stokes does on an opened joint)."""
 
-    def __init__(self, log, stops, name):
-        self.log, self.stops, self.name = log, stops, name
+    def __init__(self, log, stops, name, error=OPENED):
+        self.log, self.stops, self.name, self.error = log, stops, name, error
 
     def command(self, cmd):
         self.log.append((self.name, cmd))
         if cmd.startswith("run") and sum(c.startswith("run") for _, c in self.log) in self.stops:
-            raise Exception("ERROR on proc 0: fix fiber/stokes: joint 1-2 of fiber 1 opened by 0.6 radii")
+            raise Exception(self.error)
 
     def close(self):
         self.log.append((self.name, "close"))
@@ -340,6 +345,16 @@ def test_spans_halve_the_step_on_an_opened_joint_and_double_it_back():
                      "u", object(), [], start="x")
     with pytest.raises(Exception, match="opened by"):
         on_ranks.run(5)
+    # a segment's axis through a wall plane is a stop of the step too; another error is not
+    count = len([c for _, c in log if c.startswith("run")]) + 1
+    wall = Spans(FakeLammps(log, {count}, "c", PASSED), 0.1, reopen, "v", None, [], start="y")
+    wall.run(5)
+    assert reopened[-1] == ("y", 0.05)
+    count = len([c for _, c in log if c.startswith("run")]) + 1
+    other = Spans(FakeLammps(log, {count}, "d", "ERROR: fix fiber/grip: bad argument"), 0.1, reopen, "w", None,
+                  [], start="z")
+    with pytest.raises(Exception, match="bad argument"):
+        other.run(5)
 
 
 def test_grip_clashes_counts_gripped_segments_that_overlap():
