@@ -58,7 +58,9 @@ def test_sheet_of_the_study_size_checks():
     assert scene.z_of(0.05) / (2 * b) == pytest.approx(12.0, rel=2e-3)
     assert [g.name for g in scene.sweep.groups] == ["shape", "aspect ratio", "friction", "stiffness"]
     cases = scene.cases()
-    assert len(cases) == 12 and sum(r is None for r in repeats(cases)) == 10
+    # 9 distinct: the base case is in three groups, and the aspect-ratio group's r_p 75 U of
+    # radius 2 L is the shape group's theta_eq = (L / 5) / 2 L = 0.1
+    assert len(cases) == 12 and repeats(cases) == [None, None, None, None, 1, None, None, 0, None, None, 0, None]
     # aspect ratios at a fixed E_Y I: S_eff r_p is the same, the U's curvature radius too
     rp = [reps[0].fibers for v, reps in cases if "fibers.aspect_ratio" in v]
     assert [f.stiffness * f.aspect_ratio for f in rp] == pytest.approx([75.0] * 3)
