@@ -122,25 +122,42 @@ SNAPSHOTS_TEXT = ("The first replicate of each case at the strains of its snapsh
                   "across x between the grips is a step of the profile, where the colour turns over a narrow band.")
 
 
-def write_report(scene: HandsheetScene, out: Path, cases: list[dict], curves: dict) -> None:
+def plot_group_curves(cases: list[dict], curves: dict[int, list[np.ndarray]], path: Path) -> Path:
+    """The sweep's tensile curves, one row of panels per group (a case in two groups, the
+    base, in both), T / (eta0 u_p L) left and T / (E_Y b^2) right: each case's replicate
+    mean, the replicates' range shaded.  ``curves``: per run case, its replicates' binned
+    curves (columns strain, T / (eta0 u_p L), T / (E_Y b^2))."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for label, reps in curves.items():
-        if not reps:
-            continue
-        n = min(len(c) for c in reps)
-        mean = np.mean([c[:n] for c in reps], axis=0)
-        ax.plot(mean[:, 0], mean[:, 2], label=label)
-    ax.set_xlabel("strain")
-    ax.set_ylabel("T / (E_Y b^2), replicate mean")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
+    groups = list(dict.fromkeys(c["group"] for c in cases))
+    fig, axes = plt.subplots(len(groups), 2, figsize=(10, 3.2 * len(groups)), squeeze=False)
+    for row, group in zip(axes, groups):
+        for k, c in enumerate(c for c in cases if c["group"] == group):
+            reps = curves.get(c["case"] if c["same_as"] is None else c["same_as"], [])
+            if not reps:
+                continue
+            n = min(len(r) for r in reps)
+            stack = np.array([r[:n] for r in reps])
+            label = ", ".join(f"{key.split('.')[1]} {v:g}" for key, v in c["parameters"].items())
+            for ax, col in zip(row, (1, 2)):
+                ax.plot(stack[0, :, 0], stack[:, :, col].mean(axis=0), color=f"C{k}", label=label)
+                ax.fill_between(stack[0, :, 0], stack[:, :, col].min(axis=0), stack[:, :, col].max(axis=0),
+                                color=f"C{k}", alpha=0.2, lw=0)
+        for ax, name in zip(row, ("T / (eta0 u_p L)", "T / (E_Y b^2)")):
+            ax.set(xlabel="strain", ylabel=name, title=group)
+            ax.grid(alpha=0.3)
+        row[0].legend(fontsize=7)
+    fig.suptitle("replicate mean, replicates' range shaded")
     fig.tight_layout()
-    fig.savefig(out / "curves.png", dpi=120)
+    fig.savefig(path, dpi=120)
     plt.close(fig)
+    return path
+
+
+def write_report(scene: HandsheetScene, out: Path, cases: list[dict], curves: dict[int, list[np.ndarray]]) -> None:
+    plot_group_curves(cases, curves, out / "curves.png")
     lines = [f"# Handsheet sweep {scene.scene.name}", "",
              f"{scene.sweep.replicates} replicates per case (seeds sheet.seed + K); mean +/- sample standard "
              "deviation; modulus = initial slope of T / (E_Y b^2) per strain, strength = maximum of the "

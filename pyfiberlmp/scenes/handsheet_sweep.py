@@ -126,9 +126,8 @@ def run_cases(scene: HandsheetScene, request: Request, run) -> dict:
             case[key] = float(v.mean()) if len(v) else math.nan
             case[f"{key}_spread"] = float(v.std(ddof=1)) if len(v) > 1 else math.nan
         cases.append(case)
-        curves[f"c{i} " + ", ".join(f"{k.split('.')[1]}={v}" for k, v in values.items())] = [
-            np.loadtxt(files.out / r["scene"] / f"{r['scene']}-curve.csv", delimiter=",", skiprows=1, ndmin=2)
-            for r in runs]
+        curves[i] = [np.loadtxt(files.out / r["scene"] / f"{r['scene']}-curve.csv", delimiter=",", skiprows=1,
+                                ndmin=2) for r in runs]
     write_report(scene, files.out, cases, curves)
     return write_json(files.sweep, dict(scene=scene.scene.name, replicates=scene.sweep.replicates, cases=cases,
                                         report="report.md", curves="curves.png"))
