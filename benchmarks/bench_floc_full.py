@@ -57,7 +57,8 @@ def run_scene(name: str, ranks: int, root: Path, quick: bool) -> dict:
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
             last = (proc.stderr.strip().splitlines() or ["(no message)"])[-1]
-            return {"scene": name, "ranks": ranks, "error": last}
+            # the report names the folder as the benchmark's layout, not this machine's path
+            return {"scene": name, "ranks": ranks, "error": last.replace(str(folder), f"OUT/{root.name}/{folder.name}")}
     s = json.loads((folder / "summary.json").read_text())
     return {"scene": name, "ranks": ranks, "steps": s["steps"], "dt": s["dt"], "strain": s["strain"],
             "wall_s": s["wall_seconds"], "steps_per_s": s["steps"] / s["wall_seconds"],
