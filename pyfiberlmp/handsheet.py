@@ -239,6 +239,11 @@ def segments_of(lmp, comm=None) -> dict:
 
 # a stage halves its step at most this often, and doubles it back after this many spans
 MAX_HALVINGS, CALM_BLOCKS = 6, 10
+# a piston at rest also carries its load on the fibers to this fraction: a mat that still
+# relaxes under a piston nearly at rest (a frictionless one, whose fibers slide) passes part
+# of the load to the fluid (the study's frictionless sheet: speed 4e-6 of its free fall,
+# push 0.9865 of the load)
+REST_PUSH = 0.01
 # the stops a smaller step cures: fix fiber/stokes' joint opened in one step, and fix
 # fiber/wall's segment axis through a plane (a landing overshot by the walls' linearized law)
 STEP_STOPS = ("opened by", "passed the plane")
@@ -372,7 +377,7 @@ class Former:
                 lo_s = min(lo_s, float(plane_gaps(seg["x"], seg["quat"], seg["d_hl"], seg["radius"], 0.0, True).min()))
                 lo_p = min(lo_p, float(plane_gaps(seg["x"], seg["quat"], seg["d_hl"], seg["radius"], zp, False).min()))
                 samples.append((t, zp, vp, vector(lmp, "screen", 2), vector(lmp, "piston", 2), spans.dt))
-                if abs(vp) < fr.rest * free_fall:
+                if abs(vp) < fr.rest * free_fall and abs(samples[-1][4] - load) < REST_PUSH * load:
                     rested = True
                     break
                 reached = down_to is not None and zp <= down_to

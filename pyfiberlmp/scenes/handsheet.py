@@ -128,8 +128,8 @@ class SheetSpec:
 class FormationSpec:
     """``[formation]``: time step ``dt``; the load schedule: first ``load`` (eta0 (u_p/b)
     L^2), growth at most ``factor`` a trial, at most ``max_trials`` presses; a press ends when the
-    piston speed is below ``rest`` x its free-fall speed ``load / drag`` (checked every
-    ``check_steps``), when it passes the band's top height (``phi + phi_tol``), or after
+    piston speed is below ``rest`` x its free-fall speed ``load / drag`` and the fibers
+    carry its load to 1% (handsheet.REST_PUSH; checked every ``check_steps``), when it passes the band's top height (``phi + phi_tol``), or after
     ``max_time`` (b / u_p, an error); ``wall_friction``: screen and
     piston have the friction of ``[contacts]``.  The piston drag is
     ``dt a load / piston_step`` (fix fiber/wall's stability limit is ``piston_step <

@@ -221,6 +221,7 @@ def test_tiny_sheet_forms_and_is_pulled(tmp_path):
     assert res["phi"] == pytest.approx(res["n_fibers"] * math.pi * 0.05**2 / (1.5**2 * res["z_piston"]), rel=1e-12)
     assert res["min_gap_screen"] > 0 and res["min_gap_piston"] > 0
     assert res["screen_force_over_load"] == pytest.approx(1.0, abs=0.01)
+    assert res["piston_push_over_load"] == pytest.approx(1.0, abs=0.01)
     for key in ("modulus_EY", "modulus_eta", "strength_EY", "strength_eta", "strain_at_strength",
                 "contacts_per_fiber", "thickness_diameters", "wall_seconds"):
         assert math.isfinite(res[key])
