@@ -1074,6 +1074,7 @@ void FixFiberStokes::solve_contacts_implicit()
 
   cg_solves++;
   record_stats(x, fscale, passes, linear_pass >= 0);
+  store_springs(x);
   // the load increment at the solution
   increment();
   if (contact_pair->vflag_global) tally_increment_virial(x);
@@ -1123,6 +1124,27 @@ void FixFiberStokes::record_stats(double **x, double fscale, int passes, bool li
   }
   MPI_Allreduce(st + 2, cg_stats + 2, 3, MPI_DOUBLE, MPI_SUM, world);
   cg_stats[0] = st[0], cg_stats[1] = st[1], cg_stats[5] = st[5], cg_stats[6] = st[6];
+}
+
+/* the frictional links' end-of-step tangential forces at the solution x (known on
+   ghosts) into the pair's springs, which start the next step from them: a sticking
+   link's T = ft - dt kt w_t, a sliding one's mu F t, as the step solved them */
+void FixFiberStokes::store_springs(double **x)
+{
+  const double dt = update->dt;
+  for (int i = 0; i < atom->nlocal; i++) {
+    const int lo = contact_pair->link_first[i], hi = lo + contact_pair->ncontact[i];
+    for (int m = lo; m < hi; m++) {
+      const auto &lk = contact_pair->links[m];
+      if (!(lk.mu_s > 0.0 && lk.kt > 0.0)) continue;
+      double w[3], T[3];
+      link_velocity(lk, x, i, flow.G, w);
+      const double wn = dot(lk.n, w), F = lk.fn * std::exp(-lk.decay * dt * wn);
+      for (int c = 0; c < 3; c++)
+        T[c] = lk.mu > 0.0 ? lk.mu * F * lk.t[c] : lk.ft[c] - dt * lk.kt * (w[c] - wn * lk.n[c]);
+      contact_pair->set_spring(i, lk, T);
+    }
+  }
 }
 
 // the increments' share of the pair virial at the solution x (known on ghosts),

@@ -164,6 +164,7 @@ class FixFiberStokes : public Fix {
   void solve_contacts_implicit();
   void relinearize(double **x, bool jam, double ftol);
   void record_stats(double **x, double fscale, int passes, bool linear);
+  void store_springs(double **x);
   void tally_increment_virial(double **x);
   enum { KRYLOV_CONVERGED, KRYLOV_MAXITER, KRYLOV_BREAKDOWN };
   int bicgstab(double &rr, double inner);

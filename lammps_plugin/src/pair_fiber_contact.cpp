@@ -399,7 +399,11 @@ void PairFiberContact::compute(int eflag, int vflag)
         cross(omega[b], arm_b, wb);
         for (int k = 0; k < 3; k++) vrel[k] = v[a][k] + wa[k] - v[b][k] - wb[k];
         const ContactTangential::Coulomb tl{weight * lw.tangential.kt, lw.tangential.mu_s, lw.tangential.mu_k};
-        tl.apply(e.value, e.value[3], n, vrel, dt, advance, fn, ft);
+        // with links (implicit contacts) the spring holds the end-of-step force of the
+        // last solve (set_spring): its slip over the step is in it, taken with the
+        // step's contact geometry; adding it again here with this step's arms and
+        // normal made a sticking contact at a free end flip back and forth
+        tl.apply(e.value, e.value[3], n, vrel, link_flag ? 0.0 : dt, advance, fn, ft);
         for (int k = 0; k < 3; k++) fa[k] += ft[k];
         ft_mag = norm(ft);
         stick = e.value[3];
@@ -476,6 +480,20 @@ void PairFiberContact::compute(int eflag, int vflag)
     for (int i = 0; i < nlocal; i++) history->store[i].swap(next[i]);
     history->update_maxexchange();
   }
+}
+
+void PairFiberContact::set_spring(int i, const Link &lk, const double f_i[3])
+{
+  // the entry keeps the spring of the pair's lower-ID side, whose force is -kt xi
+  const tagint partner = atom->tag[lk.j];
+  const double sign = atom->tag[i] < partner ? -1.0 : 1.0;
+  for (auto &e : history->store[i])
+    if (e.partner == partner) {
+      for (int k = 0; k < 3; k++) e.value[k] = sign * f_i[k] / lk.kt;
+      return;
+    }
+  error->one(FLERR, "pair fiber/contact: no history entry of atom {} for its contact with atom {}", atom->tag[i],
+             partner);
 }
 
 static constexpr double JOINT_TOL = 1e-9;    // a closest point this close (relative) to a segment end is at it

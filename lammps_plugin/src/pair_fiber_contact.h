@@ -83,6 +83,9 @@ class PairFiberContact : public Pair {
   std::vector<Link> links;
   std::vector<int> link_first;
   int link_flag;
+  // the spring of owned atom i's link lk set to hold the tangential force f_i on i
+  // (fix fiber/stokes' end-of-step force; with links the pair adds no slip itself)
+  void set_spring(int i, const Link &lk, const double f_i[3]);
 
  protected:
   struct Law {
