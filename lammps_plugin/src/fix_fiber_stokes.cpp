@@ -891,6 +891,18 @@ static inline void link_force(const PairFiberContact::Link &lk, double r, double
     df[c] = lk.kn * wn * (lk.n[c] + lk.mu * lk.t[c]) + kp * (w[c] - wn * lk.n[c] - wt * lk.t[c]);
 }
 
+/* lk's end-of-step normal force F = fn exp(-a dt w_n) at the velocities p (known on
+   ghosts), returned, and its stick force T = ft - dt kt w_t */
+static inline double link_end_forces(const PairFiberContact::Link &lk, double **p, int i, const double (*g)[3],
+                                     double dt, double T[3])
+{
+  double w[3];
+  link_velocity(lk, p, i, g, w);
+  const double wn = dot(lk.n, w);
+  for (int c = 0; c < 3; c++) T[c] = lk.ft[c] - dt * lk.kt * (w[c] - wn * lk.n[c]);
+  return lk.fn * std::exp(-lk.decay * dt * wn);
+}
+
 /* force on i of the linear law of lk at w = 0, less the pair's force fn n + ft.
    A sliding link's law is centred on its linearization point w*, where T is
    along t: the part of ft across t is dt kt w* there, and r of it offsets the
@@ -1112,10 +1124,8 @@ void FixFiberStokes::record_stats(double **x, double fscale, int passes, bool li
     for (int m = lo; m < hi; m++) {
       const auto &lk = contact_pair->links[m];
       if (!(lk.mu_s > 0.0)) continue;
-      double w[3], T[3];
-      link_velocity(lk, x, i, flow.G, w);
-      const double wn = dot(lk.n, w), F = lk.fn * std::exp(-lk.decay * dt * wn);
-      for (int c = 0; c < 3; c++) T[c] = lk.ft[c] - dt * lk.kt * (w[c] - wn * lk.n[c]);
+      double T[3];
+      const double F = link_end_forces(lk, x, i, flow.G, dt, T);
       const double tm = norm(T), slack = NEWTON_TOL * fscale;
       if (lk.mu > 0.0) st[2] += 1.0;
       else if (tm > lk.mu_s * F + slack) st[3] += 1.0;
@@ -1137,11 +1147,10 @@ void FixFiberStokes::store_springs(double **x)
     for (int m = lo; m < hi; m++) {
       const auto &lk = contact_pair->links[m];
       if (!(lk.mu_s > 0.0 && lk.kt > 0.0)) continue;
-      double w[3], T[3];
-      link_velocity(lk, x, i, flow.G, w);
-      const double wn = dot(lk.n, w), F = lk.fn * std::exp(-lk.decay * dt * wn);
-      for (int c = 0; c < 3; c++)
-        T[c] = lk.mu > 0.0 ? lk.mu * F * lk.t[c] : lk.ft[c] - dt * lk.kt * (w[c] - wn * lk.n[c]);
+      double T[3];
+      const double F = link_end_forces(lk, x, i, flow.G, dt, T);
+      if (lk.mu > 0.0)
+        for (int c = 0; c < 3; c++) T[c] = lk.mu * F * lk.t[c];
       contact_pair->set_spring(i, lk, T);
     }
   }
