@@ -1085,8 +1085,7 @@ void FixFiberStokes::solve_contacts_implicit()
   }
 
   cg_solves++;
-  record_stats(x, fscale, passes, linear_pass >= 0);
-  store_springs(x);
+  settle_links(x, fscale, passes, linear_pass >= 0);
   // the load increment at the solution
   increment();
   if (contact_pair->vflag_global) tally_increment_virial(x);
@@ -1110,11 +1109,13 @@ void FixFiberStokes::solve_contacts_implicit()
   }
 }
 
-/* f_ID[1..NSTAT] of the step solved by solve_contacts_implicit: its Krylov
-   iterations and passes, whether it fell back (linear), the fallbacks so far, and
-   the Coulomb state of the links at the solution x (known on ghosts), each
-   link's end-of-step force against mu_s and mu_k F_N within fscale's slack */
-void FixFiberStokes::record_stats(double **x, double fscale, int passes, bool linear)
+/* The links at the solution x (known on ghosts), in one pass: f_ID[1..NSTAT] of the
+   step (its Krylov iterations and passes, whether it fell back (linear), the fallbacks
+   so far, and the Coulomb state of each link's end-of-step force against mu_s and mu_k
+   F_N within fscale's slack), and each frictional link's end-of-step tangential force
+   into the pair's spring, which starts the next step from it (a sticking link's T = ft -
+   dt kt w_t, a sliding one's mu F t, as the step solved them). */
+void FixFiberStokes::settle_links(double **x, double fscale, int passes, bool linear)
 {
   const double dt = update->dt;
   double st[NSTAT] = {static_cast<double>(cg_iterations), static_cast<double>(passes), 0.0, 0.0, 0.0,
@@ -1130,30 +1131,14 @@ void FixFiberStokes::record_stats(double **x, double fscale, int passes, bool li
       if (lk.mu > 0.0) st[2] += 1.0;
       else if (tm > lk.mu_s * F + slack) st[3] += 1.0;
       else if (start_links[m].mu > 0.0 && tm > lk.mu_k * F + slack) st[4] += 1.0;
-    }
-  }
-  MPI_Allreduce(st + 2, cg_stats + 2, 3, MPI_DOUBLE, MPI_SUM, world);
-  cg_stats[0] = st[0], cg_stats[1] = st[1], cg_stats[5] = st[5], cg_stats[6] = st[6];
-}
-
-/* the frictional links' end-of-step tangential forces at the solution x (known on
-   ghosts) into the pair's springs, which start the next step from them: a sticking
-   link's T = ft - dt kt w_t, a sliding one's mu F t, as the step solved them */
-void FixFiberStokes::store_springs(double **x)
-{
-  const double dt = update->dt;
-  for (int i = 0; i < atom->nlocal; i++) {
-    const int lo = contact_pair->link_first[i], hi = lo + contact_pair->ncontact[i];
-    for (int m = lo; m < hi; m++) {
-      const auto &lk = contact_pair->links[m];
-      if (!(lk.mu_s > 0.0 && lk.kt > 0.0)) continue;
-      double T[3];
-      const double F = link_end_forces(lk, x, i, flow.G, dt, T);
+      if (!(lk.kt > 0.0)) continue;
       if (lk.mu > 0.0)
         for (int c = 0; c < 3; c++) T[c] = lk.mu * F * lk.t[c];
       contact_pair->set_spring(i, lk, T);
     }
   }
+  MPI_Allreduce(st + 2, cg_stats + 2, 3, MPI_DOUBLE, MPI_SUM, world);
+  cg_stats[0] = st[0], cg_stats[1] = st[1], cg_stats[5] = st[5], cg_stats[6] = st[6];
 }
 
 // the increments' share of the pair virial at the solution x (known on ghosts),

@@ -163,8 +163,7 @@ class FixFiberStokes : public Fix {
   void link_contacts();
   void solve_contacts_implicit();
   void relinearize(double **x, bool jam, double ftol);
-  void record_stats(double **x, double fscale, int passes, bool linear);
-  void store_springs(double **x);
+  void settle_links(double **x, double fscale, int passes, bool linear);
   void tally_increment_virial(double **x);
   enum { KRYLOV_CONVERGED, KRYLOV_MAXITER, KRYLOV_BREAKDOWN };
   int bicgstab(double &rr, double inner);
