@@ -2,7 +2,8 @@
 tests/styles/test_split_runs_style.py under 1 and 2 MPI ranks).  One run of 2N
 steps, N + N, N + N 'pre no', and N + write_restart / read_restart + N; saves
 positions, quaternions and the fiber stress of each.  Usage:
-split_trajectory.py OUTDIR NSTEPS (N = NSTEPS / 2)"""
+split_trajectory.py OUTDIR NSTEPS SCHEME (N = NSTEPS / 2; SCHEME: the contacts'
+explicit or implicit)"""
 import sys
 from pathlib import Path
 
@@ -35,10 +36,11 @@ def fibers():
     return out
 
 
-def commands(data: str) -> list[str]:
+def commands(data: str, scheme: str = "explicit") -> list[str]:
     deck = Deck(data, [JointType(0.5, 0.33, 0.15, 0.1)],
                 Dynamics(eta=1.0, dt=0.002, ghost_cutoff=3.5, shear_rate=1.0),
-                contacts=Contacts(F0=50.0, a=100.0, h_cut=0.1, mu_s=0.5, mu_k=0.3, kt=50.0))
+                contacts=Contacts(F0=50.0, a=100.0, h_cut=0.1, mu_s=0.5, mu_k=0.3, kt=50.0, scheme=scheme,
+                                  tol=1e-10 if scheme == "implicit" else None))
     return deck.setup_commands() + ["compute fs all fiber/stress", "thermo_style custom step c_fs[*]",
                                     "thermo 1000000"]
 
@@ -56,7 +58,7 @@ def state(lmp) -> dict:
             "tilt": xy}
 
 
-def main(out: Path, nsteps: int) -> None:
+def main(out: Path, nsteps: int, scheme: str) -> None:
     comm = MPI.COMM_WORLD
     data = out / "split.data"
     if comm.rank == 0:
@@ -67,24 +69,24 @@ def main(out: Path, nsteps: int) -> None:
     for name, runs in (("one", [f"run {nsteps}"]), ("split", [f"run {half}", f"run {nsteps - half}"]),
                        ("pre_no", [f"run {half}", f"run {nsteps - half} pre no"])):
         lmp = pyfiberlmp.lammps_instance(comm=comm)
-        lmp.commands_list(commands(str(data)) + runs)
+        lmp.commands_list(commands(str(data), scheme) + runs)
         states[name] = state(lmp)
         lmp.close()
     lmp = pyfiberlmp.lammps_instance(comm=comm)
-    restart = out / f"split-{comm.size}.restart"
-    lmp.commands_list(commands(str(data)) + [f"run {half}", f"write_restart {restart}"])
+    restart = out / f"split-{scheme}-{comm.size}.restart"
+    lmp.commands_list(commands(str(data), scheme) + [f"run {half}", f"write_restart {restart}"])
     lmp.close()
     lmp = pyfiberlmp.lammps_instance(comm=comm)
-    cmds = commands(str(data))
+    cmds = commands(str(data), scheme)
     skip = ("units", "atom_style", "boundary", "dimension", "read_data", "bond_style", "bond_coeff", "newton")
     lmp.commands_list([f"read_restart {restart}"] + [c for c in cmds if not c.startswith(skip)]
                       + [f"run {nsteps - half}"])
     states["restart"] = state(lmp)
     lmp.close()
     if comm.rank == 0:
-        np.savez(out / f"split-{comm.size}.npz",
+        np.savez(out / f"split-{scheme}-{comm.size}.npz",
                  **{f"{name}_{k}": v for name, s in states.items() for k, v in s.items()})
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]), int(sys.argv[2]))
+    main(Path(sys.argv[1]), int(sys.argv[2]), sys.argv[3])

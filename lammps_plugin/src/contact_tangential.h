@@ -23,6 +23,12 @@ struct Coulomb {
   double kt, mu_s, mu_k;
 
   bool active() const { return mu_s > 0.0; }
+  // the spring follows the slip over dt: the in-plane part of vrel
+  static void add_slip(double xi[3], const double n[3], const double vrel[3], double dt)
+  {
+    const double vn = vrel[0] * n[0] + vrel[1] * n[1] + vrel[2] * n[2];
+    for (int k = 0; k < 3; k++) xi[k] += dt * (vrel[k] - vn * n[k]);
+  }
 
   /* xi, stick: history (in/out); n: unit contact normal; vrel: relative
      velocity of the contact points; advance = 0 only re-evaluates the force
@@ -40,10 +46,7 @@ struct Coulomb {
       const double scale = std::sqrt(len2 / plane2);
       for (int k = 0; k < 3; k++) xi[k] *= scale;
     }
-    if (advance) {
-      const double vn = vrel[0] * n[0] + vrel[1] * n[1] + vrel[2] * n[2];
-      for (int k = 0; k < 3; k++) xi[k] += dt * (vrel[k] - vn * n[k]);
-    }
+    if (advance) add_slip(xi, n, vrel, dt);
     for (int k = 0; k < 3; k++) ft[k] = -kt * xi[k];
     const double f = std::sqrt(ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2]);
     const double limit = (stick != 0.0 ? mu_s : mu_k) * fn;

@@ -137,6 +137,12 @@ void FixFiberContactHistory::unpack_restart(int nlocal, int nth)
   double **extra = atom->extra;
   int m = 0;
   for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
+  // a record of another layout (a restart of another version) would be read as garbage
+  const int length = static_cast<int>(extra[nlocal][m]), n = static_cast<int>(extra[nlocal][m + 1]);
+  if (length != 2 + PER_ENTRY * n)
+    error->one(FLERR, "fix {} {}: the restart file's contact history of atom {} has {} values for {} contacts, "
+               "this build keeps {} per contact: the file was written by another version of the plugin",
+               style, id, atom->tag[nlocal], length - 2, n, PER_ENTRY);
   unpack_entries(nlocal, &extra[nlocal][m + 1]);
 }
 

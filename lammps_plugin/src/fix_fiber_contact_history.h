@@ -23,8 +23,9 @@ namespace LAMMPS_NS {
 
 class FixFiberContactHistory : public Fix {
  public:
-  // spring elongation xi (3) and state (1 = stick, 0 = slip)
-  static constexpr int NVALUES = 4;
+  // spring elongation xi (3), state (1 = stick, 0 = slip), and with implicit contacts
+  // the elongation the last solve ended its step with (3) and whether it is set
+  static constexpr int NVALUES = 8;
   struct Entry {
     tagint partner;
     double value[NVALUES];

@@ -646,6 +646,7 @@ void FixFiberStokes::final_integrate()
       atom->omega[i][k] = move[i][9 + k];
     }
   }
+  for (auto *wall : stiff_walls) wall->settle_springs();
 }
 
 // values per slot of the gather: NSEG, a code per implicit wall, an implicit grip's pin

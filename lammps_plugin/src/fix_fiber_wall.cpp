@@ -127,7 +127,7 @@ void FixFiberWall::initial_integrate(int)
 
 void FixFiberWall::post_force(int)
 {
-  double **x = atom->x, **v = atom->v, **omega = atom->omega, **quat = atom->quat;
+  double **x = atom->x, **quat = atom->quat;
   double **f = atom->f, **torque = atom->torque;
   const double *radius = atom->radius, *hl = atom->dvector[hl_index];
   const double n[3] = {dim == 0 ? 1.0 * side : 0.0, dim == 1 ? 1.0 * side : 0.0, dim == 2 ? 1.0 * side : 0.0};
@@ -178,11 +178,12 @@ void FixFiberWall::post_force(int)
       }
       if (friction) {
         if (hc[4] == 0.0) reset_cap(hc), hc[4] = 1.0;
+        // implicit: the last solve's end-of-step stretch (settle_springs)
+        else if (implicit && advance) std::copy(hc + 5, hc + 8, hc);
         const double arm[3] = {s * p[0], s * p[1], s * p[2]};
-        double w[3], vrel[3], ft[3], tt[3];
-        cross(omega[i], arm, w);
-        for (int k = 0; k < 3; k++) vrel[k] = v[i][k] + w[k] - moving * n[k];
-        tangential.apply(hc, hc[3], n, vrel, update->dt, advance, fn, ft);
+        double vrel[3], ft[3], tt[3];
+        cap_slip_velocity(i, arm, n, moving, vrel);
+        tangential.apply(hc, hc[3], n, vrel, implicit ? 0.0 : dt, advance, fn, ft);
         cross(arm, ft, tt);
         for (int k = 0; k < 3; k++) fi[k] += ft[k], ti[k] += tt[k];
       }
@@ -196,6 +197,45 @@ void FixFiberWall::post_force(int)
     }
   }
   MPI_Allreduce(local, sums, 3, MPI_DOUBLE, MPI_SUM, world);
+}
+
+/* An implicit wall's friction springs end the step stretched by the slip of the
+   solved velocities with the step's arms (the solve's linearization, -dt kt P (v
+   + omega x s p)), and the next step starts from that stretch: added at the next
+   step with that step's arms, a fast-turning cap's spring would start from a
+   force no step solved for.  The spring of the step's start stays, so that a
+   setup (a split run, a restart) re-evaluates the forces of the last step and
+   solves its velocities again. */
+void FixFiberWall::settle_springs()
+{
+  if (!tangential.active()) return;
+  double **quat = atom->quat;
+  const double *hl = atom->dvector[hl_index];
+  const double n[3] = {dim == 0 ? 1.0 * side : 0.0, dim == 1 ? 1.0 * side : 0.0, dim == 2 ? 1.0 * side : 0.0};
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    double p[3];
+    quat_axis(quat[i], p);
+    for (int cap = 0; cap < 2; cap++) {
+      double *hc = &state[i][NCAP * cap];
+      if (hc[4] == 0.0) continue;
+      const double s = cap ? hl[i] : -hl[i];
+      const double arm[3] = {s * p[0], s * p[1], s * p[2]};
+      double vrel[3];
+      cap_slip_velocity(i, arm, n, speed, vrel);
+      std::copy(hc, hc + 3, hc + 5);
+      ContactTangential::Coulomb::add_slip(hc + 5, n, vrel, update->dt);
+    }
+  }
+}
+
+// the velocity of cap point x + arm of owned atom i relative to the wall moving at wall_speed along n
+void FixFiberWall::cap_slip_velocity(int i, const double arm[3], const double n[3], double wall_speed,
+                                     double vrel[3]) const
+{
+  double w[3];
+  cross(atom->omega[i], arm, w);
+  for (int k = 0; k < 3; k++) vrel[k] = atom->v[i][k] + w[k] - wall_speed * n[k];
 }
 
 /* Inertialess piston: load = drag * speed + the segments' push + the fluid's

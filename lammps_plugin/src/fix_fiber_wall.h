@@ -38,11 +38,15 @@ class FixFiberWall : public FixPerAtomState {
   bool implicit_contacts() const { return implicit; }
   double segment_code(int i) const;
   void couple(double code, FiberChain::Segment &g, double dt);
+  // after each solve of fix fiber/stokes: the springs' end-of-step stretch from the solved velocities
+  void settle_springs();
 
  private:
   // per atom and cap (s = -l, +l): tangential spring xi (3), stick flag,
   // 1 while in contact
-  static constexpr int NCAP = 5, NHIST = 2 * NCAP;
+  // per cap: spring xi (3), stick, in contact, and (implicit) the stretch the last solve
+  // ended its step with (3), which the next step starts from
+  static constexpr int NCAP = 8, NHIST = 2 * NCAP;
   int dim, side;       // plane normal to axis dim; side +1: fibers above (lo face), -1: below
   double coord;        // plane position along dim
   ContactNormal::Exponential normal;
@@ -61,6 +65,7 @@ class FixFiberWall : public FixPerAtomState {
   const class FixFiberStokes *stokes;    // for the segments' weight
 
   void update_speed(bool advance);
+  void cap_slip_velocity(int i, const double arm[3], const double n[3], double wall_speed, double vrel[3]) const;
   static void reset_cap(double *);
 };
 

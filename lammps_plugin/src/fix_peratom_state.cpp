@@ -1,6 +1,7 @@
 #include "fix_peratom_state.h"
 
 #include "atom.h"
+#include "error.h"
 #include "memory.h"
 
 using namespace LAMMPS_NS;
@@ -63,6 +64,12 @@ void FixPerAtomState::unpack_restart(int nlocal, int nth)
   double **extra = atom->extra;
   int m = 0;
   for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
+  // a record of another layout (a restart of another version) would be read as garbage
+  const int length = static_cast<int>(extra[nlocal][m]);
+  if (length != nvalues + 1)
+    error->one(FLERR, "fix {} {}: the restart file holds {} values of atom {} for this fix, this build keeps {}: "
+               "the file was written by another version of the plugin", style, id, length - 1, atom->tag[nlocal],
+               nvalues);
   for (int k = 0; k < nvalues; k++) state[nlocal][k] = extra[nlocal][m + 1 + k];
 }
 

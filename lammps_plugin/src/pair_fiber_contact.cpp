@@ -394,6 +394,12 @@ void PairFiberContact::compute(int eflag, int vflag)
           e = *old;
         else
           handed_over(i, j, e);
+        // the step starts from the spring the last solve ended its step with; a setup
+        // re-evaluates the last step's own spring and so solves that step again
+        if (link_flag && advance && e.value[7] != 0.0) {
+          for (int k = 0; k < 3; k++) e.value[k] = e.value[4 + k];
+          e.value[7] = 0.0;
+        }
         double wa[3], wb[3], vrel[3];
         cross(omega[a], arm_a, wa);
         cross(omega[b], arm_b, wb);
@@ -489,7 +495,8 @@ void PairFiberContact::set_spring(int i, const Link &lk, const double f_i[3])
   const double sign = atom->tag[i] < partner ? -1.0 : 1.0;
   for (auto &e : history->store[i])
     if (e.partner == partner) {
-      for (int k = 0; k < 3; k++) e.value[k] = sign * f_i[k] / lk.kt;
+      for (int k = 0; k < 3; k++) e.value[4 + k] = sign * f_i[k] / lk.kt;
+      e.value[7] = 1.0;
       return;
     }
   error->one(FLERR, "pair fiber/contact: no history entry of atom {} for its contact with atom {}", atom->tag[i],
@@ -618,8 +625,9 @@ bool PairFiberContact::handed_over(int i, int j, Entry &e) const
       if (!old) continue;
       // the spring is stored lower ID first
       const double flip = (tag[w] < tag[v]) == (tag[u] < tag[v]) ? 1.0 : -1.0;
-      for (int k = 0; k < 3; k++) e.value[k] = flip * old->value[k];
+      for (int k = 0; k < 3; k++) e.value[k] = flip * old->value[k], e.value[4 + k] = flip * old->value[4 + k];
       e.value[3] = old->value[3];
+      e.value[7] = old->value[7];
       return true;
     }
   }

@@ -1,12 +1,15 @@
 """Where a run is split does not change the trajectory (the driver runs from checkpoint
 to checkpoint and resumes from restart files): a dense sheared system with frictional
 contacts and fibers across the tilted boundaries, run as one run of 502 steps, as 251 +
-251, as 251 + 251 'pre no' and through a restart file, on 1 and 2 ranks
-(tests/split_trajectory.py); the box flips twice, the first time on the step after the
-split.  Before the fix the in-run step saw the box
+251, as 251 + 251 'pre no' and through a restart file, on 1 and 2 ranks, with explicit
+and with implicit contacts (tests/split_trajectory.py); the box flips twice, the first
+time on the step after the split.  Before the fix the in-run step saw the box
 tilt of the previous step (fix deform sets it in end_of_step) and a setup the current
 one, and a setup turned sliding contacts to sticking ones: N + N was 2e-4 off in
-position after 40 steps; 'pre no' kept fix deform's start of the previous run."""
+position after 40 steps; 'pre no' kept fix deform's start of the previous run.  With
+implicit contacts a setup solved the last step again from the springs that step had
+ended with, adding its slip twice (1e-5 off after 251 steps), until the history kept
+the step's starting spring beside them."""
 import subprocess
 import sys
 from pathlib import Path
@@ -20,12 +23,12 @@ HERE = Path(__file__).resolve().parent
 SCRIPT = HERE.parent / "split_trajectory.py"
 
 
-def run(ranks: int, out: Path, nsteps: int) -> dict:
+def run(ranks: int, out: Path, nsteps: int, scheme: str) -> dict:
     mpirun = Path(sys.executable).parent / "mpirun"
     cmd = ([str(mpirun), "-np", str(ranks)] if ranks > 1 else []) + [sys.executable, str(SCRIPT), str(out),
-                                                                     str(nsteps)]
+                                                                     str(nsteps), scheme]
     subprocess.run(cmd, check=True, timeout=600, capture_output=True)
-    return dict(np.load(out / f"split-{ranks}.npz"))
+    return dict(np.load(out / f"split-{scheme}-{ranks}.npz"))
 
 
 def assert_same(s: dict) -> None:
@@ -36,13 +39,15 @@ def assert_same(s: dict) -> None:
                                    atol=1e-12 * np.abs(s["one_stress"]).max(), err_msg=name)
 
 
-def test_split_runs_equal_one_run(tmp_path):
-    assert_same(run(1, tmp_path, 502))
+@pytest.mark.parametrize("scheme", ["explicit", "implicit"])
+def test_split_runs_equal_one_run(tmp_path, scheme):
+    assert_same(run(1, tmp_path, 502, scheme))
 
 
 @pytest.mark.mpi
-def test_split_runs_equal_one_run_on_two_ranks(tmp_path):
-    assert_same(run(2, tmp_path, 502))
+@pytest.mark.parametrize("scheme", ["explicit", "implicit"])
+def test_split_runs_equal_one_run_on_two_ranks(tmp_path, scheme):
+    assert_same(run(2, tmp_path, 502, scheme))
 
 
 def test_pre_no_after_run_0_is_refused(tmp_path):
