@@ -125,12 +125,24 @@ void FixFiberWall::initial_integrate(int)
   coord += side * speed * update->dt;
 }
 
+template <class F> void FixFiberWall::each_cap(F &&f)
+{
+  double **quat = atom->quat;
+  const double *hl = atom->dvector[hl_index];
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    double p[3];
+    quat_axis(quat[i], p);
+    for (int cap = 0; cap < 2; cap++) f(i, p, cap ? hl[i] : -hl[i], &state[i][NCAP * cap]);
+  }
+}
+
 void FixFiberWall::post_force(int)
 {
-  double **x = atom->x, **quat = atom->quat;
-  double **f = atom->f, **torque = atom->torque;
-  const double *radius = atom->radius, *hl = atom->dvector[hl_index];
-  const double n[3] = {dim == 0 ? 1.0 * side : 0.0, dim == 1 ? 1.0 * side : 0.0, dim == 2 ? 1.0 * side : 0.0};
+  double **x = atom->x, **f = atom->f, **torque = atom->torque;
+  const double *radius = atom->radius;
+  double n[3];
+  inward_normal(n);
   const double c = side * coord;
   const double dt = update->dt;
   const bool friction = tangential.active();
@@ -143,59 +155,52 @@ void FixFiberWall::post_force(int)
   const double moving = implicit ? speed : before;
   // local sums: normal force, contacts, energy
   double local[3] = {0.0, 0.0, 0.0};
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit)) continue;
-    double p[3];
-    quat_axis(quat[i], p);
-    for (int cap = 0; cap < 2; cap++) {
-      double *hc = &state[i][NCAP * cap];
-      // setup forces use a copy: re-deciding the state of a sliding spring,
-      // clamped to the limit, is a tie that rounding would break either way
-      double scratch[NCAP];
-      if (!advance) hc = std::copy(hc, hc + NCAP, scratch) - NCAP;
-      const double s = cap ? hl[i] : -hl[i];
-      const double h = WallContact::cap_gap(x[i], p, s, radius[i], n, c);
-      // the law lets a cap press into the surface as into another fiber's; the axis itself never passes
-      if (h < -radius[i])
-        error->one(FLERR, "fix fiber/wall {}: the axis of segment {} (fiber {}) passed the plane at step {} "
-                   "(cap gap {:.3g} radii): a cap carries more than the law holds at a radius' overlap, "
-                   "F0 exp(a b) = {:.3g}; lower the load or the time step", id, atom->tag[i], atom->molecule[i],
-                   update->ntimestep, h / radius[i], normal.F0 * std::exp(normal.a * radius[i]));
-      double fi[3] = {0.0, 0.0, 0.0}, ti[3] = {0.0, 0.0, 0.0};
-      const double fn = WallContact::add_cap_force(normal, h, s, p, n, fi, ti);
-      if (fn == 0.0) {
-        reset_cap(hc);
-        continue;
-      }
-      if (implicit && moving != 0.0) {
-        // the wall moves over the step: k w J of the end-of-step force (wall_contact.h)
-        const double kw = dt * normal.a * fn * moving;
-        for (int k = 0; k < 3; k++) fi[k] += kw * n[k];
-        const double arm[3] = {s * p[0], s * p[1], s * p[2]};
-        double an[3];
-        cross(arm, n, an);
-        for (int k = 0; k < 3; k++) ti[k] += kw * an[k];
-      }
-      if (friction) {
-        if (hc[4] == 0.0) reset_cap(hc), hc[4] = 1.0;
-        // implicit: the last solve's end-of-step stretch (settle_springs)
-        else if (implicit && advance) std::copy(hc + 5, hc + 8, hc);
-        const double arm[3] = {s * p[0], s * p[1], s * p[2]};
-        double vrel[3], ft[3], tt[3];
-        cap_slip_velocity(i, arm, n, moving, vrel);
-        tangential.apply(hc, hc[3], n, vrel, implicit ? 0.0 : dt, advance, fn, ft);
-        cross(arm, ft, tt);
-        for (int k = 0; k < 3; k++) fi[k] += ft[k], ti[k] += tt[k];
-      }
-      for (int k = 0; k < 3; k++) {
-        f[i][k] += fi[k];
-        torque[i][k] += ti[k];
-      }
-      local[0] += fn;
-      local[1] += 1.0;
-      local[2] += normal.energy(h);
+  each_cap([&](int i, const double *p, double s, double *hc) {
+    // setup forces use a copy: re-deciding the state of a sliding spring,
+    // clamped to the limit, is a tie that rounding would break either way
+    double scratch[NCAP];
+    if (!advance) hc = std::copy(hc, hc + NCAP, scratch) - NCAP;
+    const double h = WallContact::cap_gap(x[i], p, s, radius[i], n, c);
+    // the law lets a cap press into the surface as into another fiber's; the axis itself never passes
+    if (h < -radius[i])
+      error->one(FLERR, "fix fiber/wall {}: the axis of segment {} (fiber {}) passed the plane at step {} "
+                 "(cap gap {:.3g} radii): a cap carries more than the law holds at a radius' overlap, "
+                 "F0 exp(a b) = {:.3g}; lower the load or the time step", id, atom->tag[i], atom->molecule[i],
+                 update->ntimestep, h / radius[i], normal.F0 * std::exp(normal.a * radius[i]));
+    double fi[3] = {0.0, 0.0, 0.0}, ti[3] = {0.0, 0.0, 0.0};
+    const double fn = WallContact::add_cap_force(normal, h, s, p, n, fi, ti);
+    if (fn == 0.0) {
+      reset_cap(hc);
+      return;
     }
-  }
+    if (implicit && moving != 0.0) {
+      // the wall moves over the step: k w J of the end-of-step force (wall_contact.h)
+      const double kw = dt * normal.a * fn * moving;
+      for (int k = 0; k < 3; k++) fi[k] += kw * n[k];
+      const double arm[3] = {s * p[0], s * p[1], s * p[2]};
+      double an[3];
+      cross(arm, n, an);
+      for (int k = 0; k < 3; k++) ti[k] += kw * an[k];
+    }
+    if (friction) {
+      if (hc[4] == 0.0) reset_cap(hc), hc[4] = 1.0;
+      // implicit: the last solve's end-of-step stretch (settle_springs)
+      else if (implicit && advance) std::copy(hc + 5, hc + 8, hc);
+      const double arm[3] = {s * p[0], s * p[1], s * p[2]};
+      double vrel[3], ft[3], tt[3];
+      cap_slip_velocity(i, arm, n, moving, vrel);
+      tangential.apply(hc, hc[3], n, vrel, implicit ? 0.0 : dt, advance, fn, ft);
+      cross(arm, ft, tt);
+      for (int k = 0; k < 3; k++) fi[k] += ft[k], ti[k] += tt[k];
+    }
+    for (int k = 0; k < 3; k++) {
+      f[i][k] += fi[k];
+      torque[i][k] += ti[k];
+    }
+    local[0] += fn;
+    local[1] += 1.0;
+    local[2] += normal.energy(h);
+  });
   MPI_Allreduce(local, sums, 3, MPI_DOUBLE, MPI_SUM, world);
 }
 
@@ -209,24 +214,22 @@ void FixFiberWall::post_force(int)
 void FixFiberWall::settle_springs()
 {
   if (!tangential.active()) return;
-  double **quat = atom->quat;
-  const double *hl = atom->dvector[hl_index];
-  const double n[3] = {dim == 0 ? 1.0 * side : 0.0, dim == 1 ? 1.0 * side : 0.0, dim == 2 ? 1.0 * side : 0.0};
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit)) continue;
-    double p[3];
-    quat_axis(quat[i], p);
-    for (int cap = 0; cap < 2; cap++) {
-      double *hc = &state[i][NCAP * cap];
-      if (hc[4] == 0.0) continue;
-      const double s = cap ? hl[i] : -hl[i];
-      const double arm[3] = {s * p[0], s * p[1], s * p[2]};
-      double vrel[3];
-      cap_slip_velocity(i, arm, n, speed, vrel);
-      std::copy(hc, hc + 3, hc + 5);
-      ContactTangential::Coulomb::add_slip(hc + 5, n, vrel, update->dt);
-    }
-  }
+  double n[3];
+  inward_normal(n);
+  each_cap([&](int i, const double *p, double s, double *hc) {
+    if (hc[4] == 0.0) return;
+    const double arm[3] = {s * p[0], s * p[1], s * p[2]};
+    double vrel[3];
+    cap_slip_velocity(i, arm, n, speed, vrel);
+    std::copy(hc, hc + 3, hc + 5);
+    ContactTangential::Coulomb::add_slip(hc + 5, n, vrel, update->dt);
+  });
+}
+
+// +-1 along axis dim: the normal into the fibers' side
+void FixFiberWall::inward_normal(double n[3]) const
+{
+  for (int k = 0; k < 3; k++) n[k] = k == dim ? 1.0 * side : 0.0;
 }
 
 // the velocity of cap point x + arm of owned atom i relative to the wall moving at wall_speed along n
@@ -256,7 +259,8 @@ void FixFiberWall::update_speed(bool advance)
 {
   double **x = atom->x, **f = atom->f, **quat = atom->quat;
   const double *radius = atom->radius, *hl = atom->dvector[hl_index];
-  const double n[3] = {dim == 0 ? 1.0 * side : 0.0, dim == 1 ? 1.0 * side : 0.0, dim == 2 ? 1.0 * side : 0.0};
+  double n[3];
+  inward_normal(n);
   const double c = side * coord;
   // the forces the segments feel from everything but the fluid and this wall, along n;
   // the stiffness of this wall's caps; the drag of the last solve
@@ -300,7 +304,8 @@ void FixFiberWall::couple(double code, FiberChain::Segment &g, double dt)
 {
   const int bits = static_cast<int>(code);
   if (!(bits & 1) || g.frozen) return;
-  const double n[3] = {dim == 0 ? 1.0 * side : 0.0, dim == 1 ? 1.0 * side : 0.0, dim == 2 ? 1.0 * side : 0.0};
+  double n[3];
+  inward_normal(n);
   if (piston) {
     const double pn = dot(g.p, n);
     drag_local += g.zt_perp + (g.zt_par - g.zt_perp) * pn * pn;

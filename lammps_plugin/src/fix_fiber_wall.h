@@ -42,10 +42,9 @@ class FixFiberWall : public FixPerAtomState {
   void settle_springs();
 
  private:
-  // per atom and cap (s = -l, +l): tangential spring xi (3), stick flag,
-  // 1 while in contact
-  // per cap: spring xi (3), stick, in contact, and (implicit) the stretch the last solve
-  // ended its step with (3), which the next step starts from
+  // per atom and cap (s = -l, +l): tangential spring xi (3), stick flag, 1 while in
+  // contact, and (implicit) the stretch the last solve ended its step with (3), which
+  // the next step starts from
   static constexpr int NCAP = 8, NHIST = 2 * NCAP;
   int dim, side;       // plane normal to axis dim; side +1: fibers above (lo face), -1: below
   double coord;        // plane position along dim
@@ -67,6 +66,9 @@ class FixFiberWall : public FixPerAtomState {
   void update_speed(bool advance);
   void cap_slip_velocity(int i, const double arm[3], const double n[3], double wall_speed, double vrel[3]) const;
   static void reset_cap(double *);
+  void inward_normal(double n[3]) const;
+  // f(i, p, s, state of the cap) for both caps (s = -l, +l) of each owned segment of the group
+  template <class F> void each_cap(F &&f);
 };
 
 }    // namespace LAMMPS_NS
