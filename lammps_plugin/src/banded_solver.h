@@ -11,14 +11,17 @@
    saddle-point system of fix fiber/stokes (kl = ku = 8) is factored once a
    step and reused by the implicit contact iterations, about 25 solves a
    factorization.  For them the factors are also copied by columns (pack),
-   which makes both sweeps of a solve runs of contiguous multiply-subtracts
-   that vectorize, where the rows' dot products were a serial chain.
-   Storage grows only. */
+   which makes both sweeps of a solve runs of contiguous multiply-subtracts,
+   done two at a time (axpy_minus), where the rows' dot products were a
+   serial chain; and systems of the same shape solve side by side
+   (solve_factored_group), which hides each sweep's chain of dependent
+   unknowns behind the others'.  Storage grows only. */
 #ifndef FIBERLMP_BANDED_SOLVER_H
 #define FIBERLMP_BANDED_SOLVER_H
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <utility>
 #include <vector>
 
@@ -26,13 +29,18 @@ class BandedSystem {
  public:
   void reset(int n_, int kl_, int ku_)
   {
+    const bool same = n_ == n && kl_ == kl && ku_ == ku && !a.empty();
     n = n_;
     kl = kl_;
     ku = ku_;
     w = 2 * kl + ku + 1;
     // kl + ku zero rows before the matrix and kl after it: the copy by
-    // columns (pack) reads past its corners without bounds
-    a.assign(static_cast<size_t>(n + 2 * kl + ku) * w, 0.0);
+    // columns (pack) reads past its corners without bounds.  Nothing writes
+    // them, so a system of the same shape clears the matrix rows only.
+    if (same)
+      std::fill(a.begin() + static_cast<size_t>(kl + ku) * w, a.begin() + static_cast<size_t>(n + kl + ku) * w, 0.0);
+    else
+      a.assign(static_cast<size_t>(n + 2 * kl + ku) * w, 0.0);
     packed = false;
     // the right-hand side with kl + ku entries before it and kl after, which
     // the sweeps' fixed-length runs reach past the ends (never read back)
@@ -68,7 +76,7 @@ class BandedSystem {
         const double m = rr[0] * inv;
         rr[0] = m;    // the multiplier, kept for later right-hand sides
         if (m == 0.0) continue;
-        for (int t = 1; t <= width; t++) rr[t] -= m * ri[t];
+        axpy_minus(rr + 1, ri + 1, m, width);
       }
     }
     return true;
@@ -81,30 +89,53 @@ class BandedSystem {
      fibers' systems, KL > 0); KL = 0, the band read at run time */
   template <int KL = 0, int KU = 0> void solve_factored()
   {
-    const int L = KL ? KL : kl, u = KL ? KL + KU : kl + ku;
-    if (!packed) pack(L, u);
-    double *x = rhs_data();
+    BandedSystem *self = this;
+    solve_factored_group<KL, KU, 1>(&self);
+  }
+
+  /* solve_factored of G systems of the same size and band at once.  Each
+     system's sweeps are a chain of dependent steps (an unknown is final only
+     after the one before it), which leaves the core mostly waiting; the G
+     chains side by side fill it.  Every system gets the operations of its
+     own solve in the same order, so the results are those of G solves. */
+  template <int KL, int KU, int G> static void solve_factored_group(BandedSystem *const *sys)
+  {
+    const int n = sys[0]->n, L = KL ? KL : sys[0]->kl, u = KL ? KL + KU : sys[0]->kl + sys[0]->ku;
+    double *x[G];
+    const double *lc[G], *uc[G], *dg[G];
+    const int *pv[G];
+    for (int g = 0; g < G; g++) {
+      if (!sys[g]->packed) sys[g]->pack(L, u);
+      x[g] = sys[g]->rhs_data();
+      lc[g] = sys[g]->lc.data(), uc[g] = sys[g]->uc.data(), dg[g] = sys[g]->diag.data(), pv[g] = sys[g]->piv.data();
+    }
     // a diagonal system has no sweeps (the back sweep below reads one row above)
     if (u == 0) {
-      for (int j = 0; j < n; j++) x[j] *= diag[j];
+      for (int g = 0; g < G; g++)
+        for (int j = 0; j < n; j++) x[g][j] *= dg[g][j];
       return;
     }
-    for (int i = 0; i < n; i++) {
-      if (piv[i] != i) std::swap(x[i], x[piv[i]]);
-      const double xi = x[i], *l = lc.data() + static_cast<size_t>(i) * L;
-      double *__restrict xr = x + i + 1;
-      for (int t = 0; t < L; t++) xr[t] -= l[t] * xi;
-    }
+    for (int i = 0; i < n; i++)
+      for (int g = 0; g < G; g++) {
+        // the row exchange without a branch (p = i leaves x as it is)
+        const int p = pv[g][i];
+        const double xi = x[g][p], *l = lc[g] + static_cast<size_t>(i) * L;
+        x[g][p] = x[g][i];
+        x[g][i] = xi;
+        axpy_minus(x[g] + i + 1, l, xi, L);
+      }
     // the next unknown is carried in a register: read back from the run's
     // paired stores, it would wait for them to reach the cache
-    double xn = x[n - 1];
-    for (int j = n - 1; j >= 0; j--) {
-      const double xj = xn * diag[j], *uj = uc.data() + static_cast<size_t>(j) * u;
-      x[j] = xj;
-      double *__restrict xr = x + j - u;
-      xn = xr[u - 1] - uj[u - 1] * xj;
-      for (int t = 0; t < u - 1; t++) xr[t] -= uj[t] * xj;
-    }
+    double xn[G];
+    for (int g = 0; g < G; g++) xn[g] = x[g][n - 1];
+    for (int j = n - 1; j >= 0; j--)
+      for (int g = 0; g < G; g++) {
+        const double xj = xn[g] * dg[g][j], *uj = uc[g] + static_cast<size_t>(j) * u;
+        x[g][j] = xj;
+        double *xr = x[g] + j - u;
+        xn[g] = xr[u - 1] - uj[u - 1] * xj;
+        axpy_minus(xr, uj, xj, u - 1);
+      }
   }
 
   // factor and solve for the stored right-hand side, which the solution
@@ -126,6 +157,23 @@ class BandedSystem {
   // Made at the first solve after a factorization (packed).
   std::vector<double> lc, uc, diag;
   bool packed = false;
+
+  /* y[t] -= a[t] s for t < m, two at a time: a product and a difference per
+     entry, as the plain loop has them (the compiler left that loop scalar) */
+  static void axpy_minus(double *y, const double *a, double s, int m)
+  {
+    typedef double Pair __attribute__((vector_size(16)));
+    const Pair ss = {s, s};
+    int t = 0;
+    for (; t + 2 <= m; t += 2) {
+      Pair yv, av;
+      std::memcpy(&yv, y + t, sizeof yv);
+      std::memcpy(&av, a + t, sizeof av);
+      yv -= av * ss;
+      std::memcpy(y + t, &yv, sizeof yv);
+    }
+    if (t < m) y[t] -= a[t] * s;
+  }
 
   // L = kl, u = kl + ku, as solve_factored has them (constants for the fibers)
   void pack(const int L, const int u)

@@ -128,4 +128,36 @@ int fibercore_chain_response(int N, const double *r, const double *q, const doub
     if (!chain.apply_linear(s.data(), df + 3 * N * m, dtq + 3 * N * m, out + 6 * N * m)) return 0;
   return 1;
 }
+
+/* FiberChain::GROUP fibers of N segments each solved as fix fiber/stokes solves them
+   together (Chain::apply_group): fiber m's geometry, loads and Hessians at offsets
+   m 3N (r, f, t), m 4N (q), m N (l, a, b, frozen), m 9(N - 1) (hess).  With moving,
+   the velocities in the flow G, c under the loads f, t; else the linear responses to
+   them (no flow).  out: 6N per fiber.  Returns 1, or 0 on failure. */
+int fibercore_chain_group(int N, const double *r, const double *q, const double *l, const double *a,
+                          const double *b, const int *frozen, const double *f, const double *t,
+                          const double *hess, double eta, const double G[9], const double c[3], double dt,
+                          int moving, double *out)
+{
+  constexpr int NG = FiberChain::GROUP;
+  const auto flow = make_flow(G, c);
+  std::vector<std::vector<FiberChain::Segment>> s(NG);
+  FiberChain::Chain chain[NG], *cp[NG];
+  const FiberChain::Segment *sp[NG];
+  const double *df[NG], *dtq[NG];
+  double *res[NG];
+  bool ok[NG];
+  for (int m = 0; m < NG; m++) {
+    s[m] = segments(N, r + 3 * N * m, q + 4 * N * m, l + N * m, a + N * m, b + N * m, frozen + N * m,
+                    f + 3 * N * m, t + 3 * N * m, eta, flow);
+    if (!chain[m].assemble(s[m].data(), N, hess + 9 * (N - 1) * m, dt)) return 0;
+    cp[m] = &chain[m], sp[m] = s[m].data(), df[m] = f + 3 * N * m, dtq[m] = t + 3 * N * m, res[m] = out + 6 * N * m;
+  }
+  FiberChain::Chain::apply_group<NG>(cp, sp, moving ? &flow : nullptr, df, dtq, res, ok);
+  for (int m = 0; m < NG; m++)
+    if (!ok[m]) return 0;
+  return 1;
+}
+
+int fibercore_chain_group_size() { return FiberChain::GROUP; }
 }

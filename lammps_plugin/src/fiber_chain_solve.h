@@ -45,6 +45,8 @@
 namespace FiberChain {
 
 constexpr int BLOCK = 6, BAND = 8;
+// chains of the same length whose solves fix fiber/stokes interleaves (Chain::apply_group)
+constexpr int GROUP = 4;
 
 // the linear flow u(x) = G x + c, with E and Omega the parts of G
 struct Flow {
@@ -194,6 +196,19 @@ class Chain {
   {
     return apply(s, nullptr, df, dtq, out);
   }
+  /* velocities (flow given) or apply_linear (flow null) of G chains of the
+     same length at once: c[g] with s[g], df[g], dtq[g] into out[g], ok[g]
+     its result.  Their banded solves are interleaved, which makes a group
+     faster than G calls; the results are those of the G calls. */
+  template <int G>
+  static void apply_group(Chain *const *c, const Segment *const *s, const Flow *flow, const double *const *df,
+                          const double *const *dtq, double *const *out, bool *ok)
+  {
+    BandedSystem *sys[G];
+    for (int g = 0; g < G; g++) c[g]->load(s[g], flow, df[g], dtq[g]), sys[g] = &c[g]->sys;
+    BandedSystem::solve_factored_group<BAND, BAND, G>(sys);
+    for (int g = 0; g < G; g++) ok[g] = c[g]->unload(s[g], flow, out[g]);
+  }
   // the pin force F_g on segment k (zero unless pinned) of the last velocities()
   const double *pin_force(int k) const { return &pinf[3 * k]; }
 
@@ -266,6 +281,14 @@ class Chain {
 
   bool apply(const Segment *s, const Flow *flow, const double *df, const double *dtq, double *out)
   {
+    load(s, flow, df, dtq);
+    sys.solve_factored<BAND, BAND>();
+    return unload(s, flow, out);
+  }
+
+  // the right-hand side of apply (its arguments) into the system, and a_k into acc
+  void load(const Segment *s, const Flow *flow, const double *df, const double *dtq)
+  {
     const int N = n_seg;
     acc.resize(3 * N);
     double *x = sys.rhs_data();
@@ -320,7 +343,13 @@ class Chain {
       const bool both = s[k].frozen && s[k + 1].frozen;
       for (int r = 0; r < 3; r++) x[oj + r] = both ? 0.0 : acc[3 * k + r] - acc[3 * (k + 1) + r];
     }
-    sys.solve_factored<BAND, BAND>();
+  }
+
+  // the velocities out of the solved system (apply's); false if not finite
+  bool unload(const Segment *s, const Flow *flow, double *out)
+  {
+    const int N = n_seg;
+    const double *x = sys.rhs_data();
     if (flow) pinf.assign(3 * N, 0.0);
     bool finite = true;
     for (int i = 0; i < sys.size() && finite; i++) finite = std::isfinite(x[i]);
@@ -385,11 +414,9 @@ class Step {
 
   bool solve(const Segment *s, int N, const double *hess, double dt, const Flow &flow, int order)
   {
-    now.resize(6 * N);
-    vel.resize(6 * N);
-    if (!chain.assemble(s, N, hess, dt) || !chain.velocities(s, &flow, now.data())) return false;
+    if (!assemble(s, N, hess, dt) || !chain.velocities(s, &flow, now.data())) return false;
     if (order == 1) {
-      vel = now;
+      first_order();
       return true;
     }
     mid.assign(s, s + N);
@@ -404,6 +431,17 @@ class Step {
     }
     return chain.assemble(mid.data(), N, hess, dt) && chain.velocities(mid.data(), &flow, vel.data());
   }
+
+  /* solve with order 1 in parts, for fibers whose velocities are solved in
+     groups (Chain::apply_group): assemble, then the velocities into now, then
+     first_order */
+  bool assemble(const Segment *s, int N, const double *hess, double dt)
+  {
+    now.resize(6 * N);
+    vel.resize(6 * N);
+    return chain.assemble(s, N, hess, dt);
+  }
+  void first_order() { vel = now; }
 
   // the configuration the chain is assembled for (the midpoint with order 2)
   const Segment *assembled(const Segment *s, int order) const { return order == 2 ? mid.data() : s; }

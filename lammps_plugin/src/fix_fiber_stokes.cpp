@@ -683,7 +683,24 @@ void FixFiberStokes::solve_fibers()
   }, gseg);
   nwork = static_cast<int>(fiber_mol.size());
   if (static_cast<int>(work.size()) < nwork) work.resize(nwork);
-  for (int w = 0; w < nwork; w++) solve_one(work[w], fiber_mol[w], &fiber_slots[fiber_first[w]]);
+  // first-order steps leave the velocities to the groups (respond); order 2 solves each fiber whole
+  in_groups([&](int w) { return solve_one(work[w], fiber_mol[w], &fiber_slots[fiber_first[w]]); },
+            [&](const int *group, int ng) { respond(group, ng, true); });
+}
+
+/* answer(group, ng) for the fibers w < nwork that take(w) picks, in order, up to
+   FiberChain::GROUP at a time of the same length (the groups of Chain::apply_group) */
+template <class Take, class Answer> void FixFiberStokes::in_groups(Take take, Answer answer)
+{
+  int group[FiberChain::GROUP], ng = 0;
+  for (int w = 0; w <= nwork; w++) {
+    const int N = w < nwork ? mol_count[fiber_mol[w]] : 0;
+    if (ng > 0 && (ng == FiberChain::GROUP || N != mol_count[fiber_mol[group[0]]])) {
+      answer(group, ng);
+      ng = 0;
+    }
+    if (w < nwork && take(w)) group[ng++] = w;
+  }
 }
 
 /* The exchange plan of the gather (at each reneighboring): every fiber to the owner of
@@ -742,8 +759,9 @@ void FixFiberStokes::unwrap_next(const double xprev[3], const double rprev[3], c
   for (int c = 0; c < 3; c++) r[c] = rprev[c] + d[c];
 }
 
-// gathers fiber mol (head: its first segment) and solves its velocities
-void FixFiberStokes::solve_one(FiberWork &fw, tagint mol, const int *slots)
+// gathers fiber mol (head: its first segment) and solves its velocities; true if
+// they are left to respond (first-order steps)
+bool FixFiberStokes::solve_one(FiberWork &fw, tagint mol, const int *slots)
 {
   const int N = mol_count[mol];
   const tagint first = mol_first[mol];
@@ -802,10 +820,18 @@ void FixFiberStokes::solve_one(FiberWork &fw, tagint mol, const int *slots)
     for (int c = 0; c < 9; c++) hess[9 * k + c] = implicit ? A[c / 3][c % 3] : 0.0;
   }
 
-  if (!fw.step.solve(seg.data(), N, hess.data(), dt, flow, order))
-    error->one(FLERR, "fix fiber/stokes: fiber {} blew up (singular or non-finite velocities) at step {}; "
-               "reduce the time step or check for overlapping fibers, extreme forces and invalid "
-               "orientations", mol, update->ntimestep);
+  // with order 1 the velocities come in a group (respond)
+  if (!(order == 1 ? fw.step.assemble(seg.data(), N, hess.data(), dt)
+                   : fw.step.solve(seg.data(), N, hess.data(), dt, flow, order)))
+    blew_up(mol);
+  return order == 1;
+}
+
+void FixFiberStokes::blew_up(tagint mol)
+{
+  error->one(FLERR, "fix fiber/stokes: fiber {} blew up (singular or non-finite velocities) at step {}; "
+             "reduce the time step or check for overlapping fibers, extreme forces and invalid "
+             "orientations", mol, update->ntimestep);
 }
 
 // advances fiber fw with its (final) velocities: moves and stress
@@ -829,8 +855,8 @@ void FixFiberStokes::finish_one(FiberWork &fw)
   // the fiber's loads with their increments: solved again), on the segments for the stress
   if (pin_grip && std::any_of(fw.seg.begin(), fw.seg.end(), [](const FiberChain::Segment &g) { return g.pinned; })) {
     if (contact_implicit) {
-      cgresp.resize(6 * N);
-      step.chain.velocities(step.assembled(fw.seg.data(), order), &flow, cgresp.data());
+      fw.resp.resize(6 * N);
+      step.chain.velocities(step.assembled(fw.seg.data(), order), &flow, fw.resp.data());
     }
     for (int k = 0; k < N; k++) {
       const double *F = step.chain.pin_force(k);
@@ -1339,34 +1365,67 @@ void FixFiberStokes::apply_mobility(double **r, double **out)
     for (int k = 0; k < 6; k++) b[k] = r[i][k];
   }, gin);
   gout.resize(gin.size());
-  for (int w = 0; w < nwork; w++) {
+  auto loaded = [&](int w) {
     FiberWork &fw = work[w];
     const int N = static_cast<int>(fw.idx.size());
-    cgload.resize(6 * N);
-    cgresp.resize(6 * N);
-    double *loads = cgload.data(), *resp = cgresp.data();
-    bool loaded = false;
+    fw.load.resize(6 * N);
+    fw.resp.resize(6 * N);
+    double *loads = fw.load.data();
+    bool any = false;
     for (int k = 0; k < N; k++)
       for (int c = 0; c < 3; c++) {
         loads[3 * k + c] = gin[6 * fw.idx[k] + c], loads[3 * N + 3 * k + c] = gin[6 * fw.idx[k] + 3 + c];
-        loaded = loaded || loads[3 * k + c] != 0.0 || loads[3 * N + 3 * k + c] != 0.0;
+        any = any || loads[3 * k + c] != 0.0 || loads[3 * N + 3 * k + c] != 0.0;
       }
     // a fiber without contact loads does not move (its response would be exactly zero)
-    if (!loaded) {
+    if (!any)
       for (int k = 0; k < N; k++)
         for (int c = 0; c < 6; c++) gout[6 * fw.idx[k] + c] = 0.0;
+    return any;
+  };
+  in_groups(loaded, [&](const int *group, int ng) { respond(group, ng, false); });
+  to_owned(out);
+}
+
+/* The ng fibers work[group[..]] (of the same length) solved together: with moving,
+   their velocities in the flow (the first-order step, into step.now and vel); else
+   their linear responses to their loads (into gout) */
+void FixFiberStokes::respond(const int *group, int ng, bool moving)
+{
+  FiberChain::Chain *c[FiberChain::GROUP];
+  const FiberChain::Segment *sg[FiberChain::GROUP];
+  const double *df[FiberChain::GROUP], *dtq[FiberChain::GROUP];
+  double *res[FiberChain::GROUP];
+  bool ok[FiberChain::GROUP];
+  const FiberChain::Flow *fl = moving ? &flow : nullptr;
+  for (int g = 0; g < ng; g++) {
+    FiberWork &fw = work[group[g]];
+    const int N = static_cast<int>(fw.idx.size());
+    c[g] = &fw.step.chain;
+    sg[g] = fw.step.assembled(fw.seg.data(), order);
+    df[g] = moving ? nullptr : fw.load.data(), dtq[g] = moving ? nullptr : fw.load.data() + 3 * N;
+    res[g] = moving ? fw.step.now.data() : fw.resp.data();
+  }
+  if (ng == FiberChain::GROUP) FiberChain::Chain::apply_group<FiberChain::GROUP>(c, sg, fl, df, dtq, res, ok);
+  else
+    for (int g = 0; g < ng; g++)
+      ok[g] = moving ? c[g]->velocities(sg[g], fl, res[g]) : c[g]->apply_linear(sg[g], df[g], dtq[g], res[g]);
+  for (int g = 0; g < ng; g++) {
+    FiberWork &fw = work[group[g]];
+    if (moving) {
+      if (!ok[g]) blew_up(fw.mol);
+      fw.step.first_order();
       continue;
     }
     // non-finite loads come from a Krylov iterate that broke down: their response goes on
     // to the solver's sums, where every rank sees the breakdown; finite loads must answer
-    if (!fw.step.chain.apply_linear(fw.step.assembled(fw.seg.data(), order), loads, loads + 3 * N, resp) &&
-        std::all_of(loads, loads + 6 * N, [](double q) { return std::isfinite(q); }))
+    if (!ok[g] && std::all_of(fw.load.begin(), fw.load.end(), [](double q) { return std::isfinite(q); }))
       error->one(FLERR, "fix fiber/stokes: implicit contacts: non-finite velocities of fiber {} at step {}; "
                  "reduce the time step", fw.mol, update->ntimestep);
+    const int N = static_cast<int>(fw.idx.size());
     for (int k = 0; k < N; k++)
-      for (int c = 0; c < 6; c++) gout[6 * fw.idx[k] + c] = resp[6 * k + c];
+      for (int c = 0; c < 6; c++) gout[6 * fw.idx[k] + c] = fw.resp[6 * k + c];
   }
-  to_owned(out);
 }
 
 // a[i] (6 per owned atom) from gout, the slots' values; zero on atoms outside the group

@@ -106,6 +106,7 @@ class FixFiberStokes : public Fix {
     FiberChain::Step step;
     std::vector<FiberChain::Segment> seg;
     std::vector<int> idx;    // slot of each segment in the gather (fiber_gather.h)
+    std::vector<double> load, resp;    // apply_mobility's loads (forces, then torques) and response
   };
   // each fiber is solved by the owner of its first segment, which the owners of its
   // other segments send their data (fiber_gather.h): no fiber-length ghost shell
@@ -151,14 +152,15 @@ class FixFiberStokes : public Fix {
   double cg_tol;
   double **kry[9];              // per atom, 6 each: the Krylov vectors, V0
   double **commvec;                                    // the array COMM_VEC sends
-  std::vector<double> cgload, cgresp;                  // one fiber's loads and response
 
   void build_fiber_table();
   void check_ghost_cutoff();
   void update_joint_types();
   void solve_fibers();
   void unwrap_next(const double xprev[3], const double rprev[3], const double xj[3], double r[3]) const;
-  void solve_one(FiberWork &, tagint mol, const int *slots);
+  bool solve_one(FiberWork &, tagint mol, const int *slots);
+  void blew_up(tagint mol);
+  template <class Take, class Answer> void in_groups(Take take, Answer answer);
   void finish_one(FiberWork &);
   void link_contacts();
   void solve_contacts_implicit();
@@ -170,6 +172,7 @@ class FixFiberStokes : public Fix {
   void apply_A(double **in, double **out, double **const *with, int nd, double *d);
   void contact_stiffness(double **p, double **out, bool with_flow, double scale);
   void apply_mobility(double **r, double **out);
+  void respond(const int *group, int ng, bool moving);
   void comm_vec(double **a, bool reverse);
   void grow_move();
 };

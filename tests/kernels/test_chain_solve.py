@@ -211,6 +211,40 @@ def test_one_factorization_serves_many_load_sets():
     assert np.sum(loads[2] * out[2]) > 0.0
 
 
+def group(chains, f, t, G=np.zeros((3, 3)), c=np.zeros(3), dt=1e-3, moving=True):
+    """The chains (of one length) solved together as fix fiber/stokes groups them:
+    velocities in the flow (moving) or linear responses to the loads f, t."""
+    n, m = chains[0].n, len(chains)
+    out = np.zeros(6 * n * m)
+    cat = lambda name: np.concatenate([getattr(ch, name).ravel() for ch in chains])  # noqa: E731
+    keep = [arr(cat("r")), arr(cat("q")), arr(np.full(n * m, L)), arr(np.full(n * m, L)), arr(np.full(n * m, B)),
+            arr(cat("frozen"), ctypes.c_int), arr(f), arr(t), arr(cat("hess")), arr(G), arr(c)]
+    ok = fibercore().fibercore_chain_group(
+        n, *[k[0] for k in keep[:9]], ctypes.c_double(ETA), keep[9][0], keep[10][0], ctypes.c_double(dt),
+        int(moving), arr_out(out))
+    assert ok == 1
+    return out.reshape(m, n, 6)
+
+
+@pytest.mark.parametrize("moving", [True, False])
+def test_fibers_solved_together_get_what_each_gets_alone(moving):
+    # the interleaved solves of a group are each fiber's own solve, to the bit
+    n, m = 5, fibercore().fibercore_chain_group_size()
+    rng = np.random.default_rng(21)
+    chains = [bent(n, 30 + k) for k in range(m)]
+    for ch in chains:
+        h = rng.normal(size=(n - 1, 3, 3))
+        ch.hess = np.einsum("kij,klj->kil", h, h)
+    chains[1].frozen[2] = 1
+    f, t = rng.normal(size=(m, n, 3)), rng.normal(size=(m, n, 3))
+    G = rng.normal(size=(3, 3))
+    together = group(chains, f, t, G=G, dt=0.02, moving=moving)
+    for k, ch in enumerate(chains):
+        alone = ch.step(f[k], t[k], G=G, dt=0.02)[0] if moving else ch.response(f[k][None], t[k][None], dt=0.02)[0]
+        assert np.array_equal(together[k], alone)
+        assert np.abs(alone).max() > 0.0
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_a_pinned_segment_alone_needs_the_grip_drive_force(seed):
     """One free segment pinned at d = s p moving at w, with loads f, t: the pin force
