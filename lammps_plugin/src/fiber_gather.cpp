@@ -109,10 +109,10 @@ void FiberGather::plan(const std::vector<int> &to)
   req.resize(sendproc.size() + recvproc.size());
 }
 
-void FiberGather::exchange(int width, double *other, double *slots, bool reverse)
+void FiberGather::post(int width, double *other, double *slots, bool reverse)
 {
   const size_t w = width;
-  int nreq = 0;
+  nreq = 0;
   // forward: own order -> slots; reverse: slots -> own order
   for (size_t q = 0; q < recvproc.size(); q++) {
     double *b = slots + w * recvfirst[q];
@@ -131,5 +131,10 @@ void FiberGather::exchange(int width, double *other, double *slots, bool reverse
       messages += 1.0, doubles += c;
     }
   }
+}
+
+void FiberGather::finish()
+{
   if (nreq) MPI_Waitall(nreq, req.data(), MPI_STATUSES_IGNORE);
+  nreq = 0;
 }

@@ -47,20 +47,41 @@ class FiberGather {
   // (own atoms straight into their slots, the others through the send buffer)
   template <class Pack> void gather(int width, Pack pack, std::vector<double> &slots)
   {
+    gather_start(width, pack, slots);
+    finish();
+  }
+  // gather in two parts: the own atoms' slots are filled on return, the others' after finish
+  template <class Pack> void gather_start(int width, Pack pack, std::vector<double> &slots)
+  {
     slots.resize(static_cast<size_t>(width) * nslot_);
     sbuf.resize(static_cast<size_t>(width) * (order.size() - nself));
     for (int p = 0; p < nself; p++) pack(order[p], &slots[width * p]);
     for (size_t p = nself; p < order.size(); p++) pack(order[p], &sbuf[width * (p - nself)]);
-    exchange(width, sbuf.data(), slots.data(), false);
+    post(width, sbuf.data(), slots.data(), false);
   }
   // slots -> owned atoms: unpack(i, buf) reads width doubles for owned atom i
   template <class Unpack> void scatter(int width, const std::vector<double> &slots, Unpack unpack)
   {
+    scatter_start(width, slots);
+    scatter_finish(width, slots, unpack);
+  }
+  // scatter in two parts: the other ranks' slots are sent on start (and must not change
+  // until finish), the own ones read on finish
+  void scatter_start(int width, const std::vector<double> &slots)
+  {
     sbuf.resize(static_cast<size_t>(width) * (order.size() - nself));
-    exchange(width, sbuf.data(), const_cast<double *>(slots.data()), true);
+    post(width, sbuf.data(), const_cast<double *>(slots.data()), true);
+  }
+  template <class Unpack> void scatter_finish(int width, const std::vector<double> &slots, Unpack unpack)
+  {
     for (int p = 0; p < nself; p++) unpack(order[p], &slots[width * p]);
+    finish();
     for (size_t p = nself; p < order.size(); p++) unpack(order[p], &sbuf[width * (p - nself)]);
   }
+  // waits for the messages of gather_start (or scatter_start)
+  void finish();
+  // slots of own atoms: 0 ... nown() - 1 (the other ranks' follow)
+  int nown() const { return nself; }
 
  private:
   MPI_Comm world;
@@ -72,9 +93,10 @@ class FiberGather {
   std::vector<int> sendproc, sendfirst, sendcount, recvproc, recvfirst, recvcount;
   std::vector<double> sbuf;
   std::vector<MPI_Request> req;
+  int nreq = 0;
   // the other ranks' part: send buffer (owned order, own atoms left out) <-> slots
-  // (reverse: slots -> send buffer)
-  void exchange(int width, double *other, double *slots, bool reverse);
+  // (reverse: slots -> send buffer), posted; finish waits for it
+  void post(int width, double *other, double *slots, bool reverse);
 };
 
 }    // namespace LAMMPS_NS

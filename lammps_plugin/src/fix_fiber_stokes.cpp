@@ -684,22 +684,24 @@ void FixFiberStokes::solve_fibers()
   nwork = static_cast<int>(fiber_mol.size());
   if (static_cast<int>(work.size()) < nwork) work.resize(nwork);
   // first-order steps leave the velocities to the groups (respond); order 2 solves each fiber whole
-  in_groups([&](int w) { return solve_one(work[w], fiber_mol[w], &fiber_slots[fiber_first[w]]); },
+  in_groups(fiber_all, [&](int w) { return solve_one(work[w], fiber_mol[w], &fiber_slots[fiber_first[w]]); },
             [&](const int *group, int ng) { respond(group, ng, true); });
 }
 
-/* answer(group, ng) for the fibers w < nwork that take(w) picks, in order, up to
+/* answer(group, ng) for the fibers w of the list that take(w) picks, in order, up to
    FiberChain::GROUP at a time of the same length (the groups of Chain::apply_group) */
-template <class Take, class Answer> void FixFiberStokes::in_groups(Take take, Answer answer)
+template <class Take, class Answer>
+void FixFiberStokes::in_groups(const std::vector<int> &fibers, Take take, Answer answer)
 {
   int group[FiberChain::GROUP], ng = 0;
-  for (int w = 0; w <= nwork; w++) {
-    const int N = w < nwork ? mol_count[fiber_mol[w]] : 0;
+  const int n = static_cast<int>(fibers.size());
+  for (int f = 0; f <= n; f++) {
+    const int N = f < n ? mol_count[fiber_mol[fibers[f]]] : 0;
     if (ng > 0 && (ng == FiberChain::GROUP || N != mol_count[fiber_mol[group[0]]])) {
       answer(group, ng);
       ng = 0;
     }
-    if (w < nwork && take(w)) group[ng++] = w;
+    if (f < n && take(fibers[f])) group[ng++] = fibers[f];
   }
 }
 
@@ -749,6 +751,17 @@ void FixFiberStokes::plan_gather()
       if (fiber_slots[k] < 0)
         error->one(FLERR, "fix fiber/stokes: segment {} of fiber {} did not reach the rank solving it",
                    mol_first[fiber_mol[w]] + k - fiber_first[w], fiber_mol[w]);
+  fiber_all.resize(fiber_mol.size());
+  for (size_t w = 0; w < fiber_mol.size(); w++) fiber_all[w] = static_cast<int>(w);
+  std::vector<int> own;
+  for (auto &part : fiber_part) part.clear();
+  for (size_t w = 0; w < fiber_mol.size(); w++) {
+    const bool fed = std::any_of(&fiber_slots[fiber_first[w]], &fiber_slots[fiber_first[w + 1]],
+                                 [&](int slot) { return slot >= gather.nown(); });
+    (fed ? fiber_part[1] : own).push_back(static_cast<int>(w));
+  }
+  fiber_part[0].assign(own.begin(), own.begin() + own.size() / 2);
+  fiber_part[2].assign(own.begin() + own.size() / 2, own.end());
 }
 
 // r: where a segment at xj sits next to its predecessor at xprev, unwrapped at rprev
@@ -1361,7 +1374,7 @@ void FixFiberStokes::contact_stiffness(double **p, double **out, bool with_flow,
 // out), the loads gathered on the fibers' solving ranks and the velocities sent back
 void FixFiberStokes::apply_mobility(double **r, double **out)
 {
-  gather.gather(6, [&](int i, double *b) {
+  gather.gather_start(6, [&](int i, double *b) {
     for (int k = 0; k < 6; k++) b[k] = r[i][k];
   }, gin);
   gout.resize(gin.size());
@@ -1383,8 +1396,15 @@ void FixFiberStokes::apply_mobility(double **r, double **out)
         for (int c = 0; c < 6; c++) gout[6 * fw.idx[k] + c] = 0.0;
     return any;
   };
-  in_groups(loaded, [&](const int *group, int ng) { respond(group, ng, false); });
-  to_owned(out);
+  // the fibers of own segments answer while the others' loads travel here, and their
+  // velocities back (fiber_part)
+  auto answer = [&](const int *group, int ng) { respond(group, ng, false); };
+  in_groups(fiber_part[0], loaded, answer);
+  gather.finish();
+  in_groups(fiber_part[1], loaded, answer);
+  gather.scatter_start(6, gout);
+  in_groups(fiber_part[2], loaded, answer);
+  to_owned(out, true);
 }
 
 /* The ng fibers work[group[..]] (of the same length) solved together: with moving,
@@ -1429,11 +1449,13 @@ void FixFiberStokes::respond(const int *group, int ng, bool moving)
 }
 
 // a[i] (6 per owned atom) from gout, the slots' values; zero on atoms outside the group
-void FixFiberStokes::to_owned(double **a)
+// (started: gout's scatter_start was called)
+void FixFiberStokes::to_owned(double **a, bool started)
 {
+  if (!started) gather.scatter_start(6, gout);
   for (int i = 0; i < atom->nlocal; i++)
     for (int k = 0; k < 6; k++) a[i][k] = 0.0;
-  gather.scatter(6, gout, [&](int i, const double *b) {
+  gather.scatter_finish(6, gout, [&](int i, const double *b) {
     for (int k = 0; k < 6; k++) a[i][k] = b[k];
   });
 }

@@ -116,6 +116,9 @@ class FixFiberStokes : public Fix {
   // the fibers solved here: IDs, and the slots of fiber w at fiber_first[w] ... [w + 1]
   std::vector<tagint> fiber_mol;
   std::vector<int> fiber_slots, fiber_first;
+  // the fibers solved here, all, and in the parts apply_mobility answers around the
+  // gather's messages: [1] with segments of other ranks, [0] and [2] the others' halves
+  std::vector<int> fiber_all, fiber_part[3];
   std::vector<double> gseg, gret, gin, gout;       // per slot: solve input, moves, vectors
   struct SlotRows {    // a per-atom 6-vector gathered to the slots, indexed like atom arrays
     std::vector<double> buf;
@@ -128,7 +131,7 @@ class FixFiberStokes : public Fix {
   void plan_gather();
   void plan_ghosts();
   double **at_slots(double **a, SlotRows &s);
-  void to_owned(double **a);
+  void to_owned(double **a, bool started = false);
   FiberChain::Flow flow;
   std::vector<FiberWork> work;
   int nwork;
@@ -160,7 +163,7 @@ class FixFiberStokes : public Fix {
   void unwrap_next(const double xprev[3], const double rprev[3], const double xj[3], double r[3]) const;
   bool solve_one(FiberWork &, tagint mol, const int *slots);
   void blew_up(tagint mol);
-  template <class Take, class Answer> void in_groups(Take take, Answer answer);
+  template <class Take, class Answer> void in_groups(const std::vector<int> &fibers, Take take, Answer answer);
   void finish_one(FiberWork &);
   void link_contacts();
   void solve_contacts_implicit();
