@@ -146,7 +146,7 @@ FixFiberStokes::FixFiberStokes(LAMMPS *lmp, int narg, char **arg) :
 
   time_integrate = 1;
   comm_forward = 6;
-  comm_reverse = 6;
+  comm_reverse = 1;
   for (int k = 0; k < 6; k++) stress_local[k] = 0.0;
 }
 
@@ -1052,7 +1052,7 @@ void FixFiberStokes::solve_contacts_implicit()
   for (int pass = 0;; pass++) {
     passes = pass;
     // r = b - A x = V0 - x + M dF(x): after a relinearization at x, the nonlinear residual
-    comm_vec(x, false);
+    comm_vec(x);
     increment();
     apply_mobility(load, r);
     for (int i = 0; i < nlocal; i++)
@@ -1120,7 +1120,7 @@ void FixFiberStokes::solve_contacts_implicit()
       krylov_failed = krylov;
       continue;
     }
-    comm_vec(x, false);
+    comm_vec(x);
     if (linear_pass < 0) relinearize(x, jam, NEWTON_TOL * fscale);
   }
 
@@ -1255,8 +1255,7 @@ void FixFiberStokes::apply_A(double **in, double **out, double **const *with, in
 {
   const int nlocal = atom->nlocal;
   double **load = kry[7];
-  comm_vec(in, false);
-  contact_stiffness(in, load, false, update->dt);
+  contact_stiffness(in, load, false, update->dt, true);
   apply_mobility(load, out);
   double loc[2] = {0.0, 0.0};
   for (int i = 0; i < nlocal; i++)
@@ -1352,18 +1351,35 @@ void FixFiberStokes::relinearize(double **x, bool jam, double ftol)
   }
 }
 
-// out = scale K p on owned atoms (force, torque), p known on ghosts; with_flow adds the flow's share
-void FixFiberStokes::contact_stiffness(double **p, double **out, bool with_flow, double scale)
+/* out = scale K p on owned atoms (force, torque), p known on ghosts; with_flow adds the
+   flow's share.  With send, p is sent to the ghosts first (comm_vec), and the links to
+   owned atoms are evaluated while it travels; each link's force goes through link_df,
+   so that every atom sums its links in their order either way. */
+void FixFiberStokes::contact_stiffness(double **p, double **out, bool with_flow, double scale, bool send)
 {
   const double(*g)[3] = with_flow ? flow.G : nullptr;
-  for (int i = 0; i < atom->nlocal; i++) {
+  const int nlocal = atom->nlocal;
+  link_df.resize(3 * contact_pair->links.size());
+  // the links of owned atoms to ghosts (to_ghosts) or to owned atoms
+  auto evaluate = [&](bool to_ghosts) {
+    for (int i = 0; i < nlocal; i++) {
+      const int lo = contact_pair->link_first[i], hi = lo + contact_pair->ncontact[i];
+      for (int m = lo; m < hi; m++)
+        if ((contact_pair->links[m].j >= nlocal) == to_ghosts)
+          link_force(contact_pair->links[m], slip_ratio[m], p, i, g, &link_df[3 * m]);
+    }
+  };
+  if (send) comm_vec_start(p);
+  evaluate(false);
+  if (send) comm_vec_finish(p);
+  evaluate(true);
+  for (int i = 0; i < nlocal; i++) {
     double F[3] = {0.0, 0.0, 0.0}, T[3] = {0.0, 0.0, 0.0};
     const int lo = contact_pair->link_first[i], hi = lo + contact_pair->ncontact[i];
     for (int m = lo; m < hi; m++) {
-      const auto &lk = contact_pair->links[m];
-      double df[3], tq[3];
-      link_force(lk, slip_ratio[m], p, i, g, df);
-      cross(lk.arm_i, df, tq);
+      const double *df = &link_df[3 * m];
+      double tq[3];
+      cross(contact_pair->links[m].arm_i, df, tq);
       for (int c = 0; c < 3; c++) F[c] += df[c], T[c] += tq[c];
     }
     for (int c = 0; c < 3; c++) out[i][c] = F[c] * scale, out[i][3 + c] = T[c] * scale;
@@ -1471,21 +1487,26 @@ double **FixFiberStokes::at_slots(double **a, SlotRows &s)
   return s.rows.data();
 }
 
-// forward (owned -> ghosts) or reverse (ghosts summed into owners) comm of a 6-vector per atom
-void FixFiberStokes::comm_vec(double **a, bool reverse)
+// a 6-vector per atom from the owned atoms to their ghost copies (plan_ghosts)
+void FixFiberStokes::comm_vec(double **a)
 {
-  commvec = a;
-  comm_mode = COMM_VEC;
-  if (reverse) {
-    comm->reverse_comm(this, 6);
-    return;
-  }
-  // every ghost copy straight from its owner (plan_ghosts)
+  comm_vec_start(a);
+  comm_vec_finish(a);
+}
+
+// comm_vec in two parts: the values leave on start, the ghosts have them after finish
+void FixFiberStokes::comm_vec_start(double **a)
+{
   gvec.resize(6 * ghost_src.size());
   for (size_t s = 0; s < ghost_src.size(); s++)
     for (int k = 0; k < 6; k++) gvec[6 * s + k] = a[ghost_src[s]][k];
+  ghost_copies.scatter_start(6, gvec);
+}
+
+void FixFiberStokes::comm_vec_finish(double **a)
+{
   const int nlocal = atom->nlocal;
-  ghost_copies.scatter(6, gvec, [&](int g, const double *b) {
+  ghost_copies.scatter_finish(6, gvec, [&](int g, const double *b) {
     for (int k = 0; k < 6; k++) a[nlocal + g][k] = b[k];
   });
 }
@@ -1541,28 +1562,16 @@ void FixFiberStokes::unpack_forward_comm(int n, int first, double *buf)
   }
 }
 
+// the reverse comm carries the joint types only (update_joint_types)
 int FixFiberStokes::pack_reverse_comm(int n, int first, double *buf)
 {
-  int m = 0;
-  for (int i = first; i < first + n; i++) {
-    if (comm_mode == COMM_JTYPE)
-      buf[m++] = jtype[i];
-    else
-      for (int k = 0; k < 6; k++) buf[m++] = commvec[i][k];
-  }
-  return m;
+  for (int i = first; i < first + n; i++) buf[i - first] = jtype[i];
+  return n;
 }
 
 void FixFiberStokes::unpack_reverse_comm(int n, int *list, double *buf)
 {
-  int m = 0;
-  for (int i = 0; i < n; i++) {
-    const int j = list[i];
-    if (comm_mode == COMM_JTYPE)
-      jtype[j] = std::max(jtype[j], buf[m++]);
-    else
-      for (int k = 0; k < 6; k++) commvec[j][k] += buf[m++];
-  }
+  for (int i = 0; i < n; i++) jtype[list[i]] = std::max(jtype[list[i]], buf[i]);
 }
 
 double FixFiberStokes::memory_usage()

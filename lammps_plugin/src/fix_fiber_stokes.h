@@ -152,6 +152,7 @@ class FixFiberStokes : public Fix {
   bigint cg_fallbacks = 0, cg_solves = 0;
   std::vector<PairFiberContact::Link> start_links;      // the links as the pair made them this step
   std::vector<double> slip_ratio;                       // per link: r of link_force (kt's share across a slip)
+  std::vector<double> link_df;                          // per link: its force in contact_stiffness (3)
   double cg_tol;
   double **kry[9];              // per atom, 6 each: the Krylov vectors, V0
   double **commvec;                                    // the array COMM_VEC sends
@@ -173,10 +174,12 @@ class FixFiberStokes : public Fix {
   enum { KRYLOV_CONVERGED, KRYLOV_MAXITER, KRYLOV_BREAKDOWN };
   int bicgstab(double &rr, double inner);
   void apply_A(double **in, double **out, double **const *with, int nd, double *d);
-  void contact_stiffness(double **p, double **out, bool with_flow, double scale);
+  void contact_stiffness(double **p, double **out, bool with_flow, double scale, bool send = false);
   void apply_mobility(double **r, double **out);
   void respond(const int *group, int ng, bool moving);
-  void comm_vec(double **a, bool reverse);
+  void comm_vec(double **a);
+  void comm_vec_start(double **a);
+  void comm_vec_finish(double **a);
   void grow_move();
 };
 
