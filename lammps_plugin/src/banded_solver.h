@@ -76,7 +76,7 @@ class BandedSystem {
         const double m = rr[0] * inv;
         rr[0] = m;    // the multiplier, kept for later right-hand sides
         if (m == 0.0) continue;
-        axpy_minus(rr + 1, ri + 1, m, width);
+        axpy_minus<2>(rr + 1, ri + 1, m, width);
       }
     }
     return true;
@@ -100,6 +100,35 @@ class BandedSystem {
      own solve in the same order, so the results are those of G solves. */
   template <int KL, int KU, int G> static void solve_factored_group(BandedSystem *const *sys)
   {
+#if defined(__x86_64__) && defined(__GNUC__)
+    // AVX's four-wide products and differences where the processor has them
+    static const bool avx = __builtin_cpu_supports("avx");
+    if (avx) return sweeps_avx<KL, KU, G>(sys);
+#endif
+    sweeps<KL, KU, G, 2>(sys);
+  }
+
+  // factor and solve for the stored right-hand side, which the solution
+  // replaces; false if singular
+  bool solve()
+  {
+    if (!factor()) return false;
+    solve_factored();
+    return true;
+  }
+
+ private:
+#if defined(__x86_64__) && defined(__GNUC__)
+  template <int KL, int KU, int G> __attribute__((target("avx"))) static void sweeps_avx(BandedSystem *const *sys)
+  {
+    sweeps<KL, KU, G, 4>(sys);
+  }
+#endif
+
+  // solve_factored_group's sweeps, their runs W entries at a time (axpy_minus)
+  template <int KL, int KU, int G, int W>
+  __attribute__((always_inline)) static inline void sweeps(BandedSystem *const *sys)
+  {
     const int n = sys[0]->n, L = KL ? KL : sys[0]->kl, u = KL ? KL + KU : sys[0]->kl + sys[0]->ku;
     double *x[G];
     const double *lc[G], *uc[G], *dg[G];
@@ -122,7 +151,7 @@ class BandedSystem {
         const double xi = x[g][p], *l = lc[g] + static_cast<size_t>(i) * L;
         x[g][p] = x[g][i];
         x[g][i] = xi;
-        axpy_minus(x[g] + i + 1, l, xi, L);
+        axpy_minus<W>(x[g] + i + 1, l, xi, L);
       }
     // the next unknown is carried in a register: read back from the run's
     // paired stores, it would wait for them to reach the cache
@@ -134,20 +163,10 @@ class BandedSystem {
         x[g][j] = xj;
         double *xr = x[g] + j - u;
         xn[g] = xr[u - 1] - uj[u - 1] * xj;
-        axpy_minus(xr, uj, xj, u - 1);
+        axpy_minus<W>(xr, uj, xj, u - 1);
       }
   }
 
-  // factor and solve for the stored right-hand side, which the solution
-  // replaces; false if singular
-  bool solve()
-  {
-    if (!factor()) return false;
-    solve_factored();
-    return true;
-  }
-
- private:
   int n = 0, kl = 0, ku = 0, w = 1;
   std::vector<double> a, rhs;
   std::vector<int> piv;
@@ -158,13 +177,25 @@ class BandedSystem {
   std::vector<double> lc, uc, diag;
   bool packed = false;
 
-  /* y[t] -= a[t] s for t < m, two at a time: a product and a difference per
-     entry, as the plain loop has them (the compiler left that loop scalar) */
-  static void axpy_minus(double *y, const double *a, double s, int m)
+  /* y[t] -= a[t] s for t < m, W (2 or 4) at a time: a product and a difference
+     per entry, as the plain loop has them (which the compiler left scalar), so
+     that every width gives the same bits (neither SSE2 nor AVX fuses them) */
+  template <int W> __attribute__((always_inline)) static inline void axpy_minus(double *y, const double *a, double s, int m)
   {
     typedef double Pair __attribute__((vector_size(16)));
-    const Pair ss = {s, s};
     int t = 0;
+    if (W == 4) {
+      typedef double Quad __attribute__((vector_size(32)));
+      const Quad ss = {s, s, s, s};
+      for (; t + 4 <= m; t += 4) {
+        Quad yv, av;
+        std::memcpy(&yv, y + t, sizeof yv);
+        std::memcpy(&av, a + t, sizeof av);
+        yv -= av * ss;
+        std::memcpy(y + t, &yv, sizeof yv);
+      }
+    }
+    const Pair ss = {s, s};
     for (; t + 2 <= m; t += 2) {
       Pair yv, av;
       std::memcpy(&yv, y + t, sizeof yv);
