@@ -183,27 +183,25 @@ class BandedSystem {
   template <int W> __attribute__((always_inline)) static inline void axpy_minus(double *y, const double *a, double s, int m)
   {
     typedef double Pair __attribute__((vector_size(16)));
-    int t = 0;
-    if (W == 4) {
-      typedef double Quad __attribute__((vector_size(32)));
-      const Quad ss = {s, s, s, s};
-      for (; t + 4 <= m; t += 4) {
-        Quad yv, av;
-        std::memcpy(&yv, y + t, sizeof yv);
-        std::memcpy(&av, a + t, sizeof av);
-        yv -= av * ss;
-        std::memcpy(y + t, &yv, sizeof yv);
-      }
-    }
-    const Pair ss = {s, s};
-    for (; t + 2 <= m; t += 2) {
-      Pair yv, av;
+    typedef double Quad __attribute__((vector_size(32)));
+    int t = W == 4 ? axpy_runs<Quad>(y, a, s, 0, m) : 0;
+    t = axpy_runs<Pair>(y, a, s, t, m);
+    if (t < m) y[t] -= a[t] * s;
+  }
+  // axpy_minus from t on, in whole vectors V; returns where they end
+  template <class V> __attribute__((always_inline)) static inline int axpy_runs(double *y, const double *a, double s, int t, int m)
+  {
+    constexpr int n = sizeof(V) / sizeof(double);
+    V ss;
+    for (int k = 0; k < n; k++) ss[k] = s;
+    for (; t + n <= m; t += n) {
+      V yv, av;
       std::memcpy(&yv, y + t, sizeof yv);
       std::memcpy(&av, a + t, sizeof av);
       yv -= av * ss;
       std::memcpy(y + t, &yv, sizeof yv);
     }
-    if (t < m) y[t] -= a[t] * s;
+    return t;
   }
 
   // L = kl, u = kl + ku, as solve_factored has them (constants for the fibers)
