@@ -281,9 +281,10 @@ class Chain {
 
   bool apply(const Segment *s, const Flow *flow, const double *df, const double *dtq, double *out)
   {
-    load(s, flow, df, dtq);
-    sys.solve_factored<BAND, BAND>();
-    return unload(s, flow, out);
+    Chain *self = this;
+    bool ok;
+    apply_group<1>(&self, &s, flow, &df, &dtq, &out, &ok);
+    return ok;
   }
 
   // the right-hand side of apply (its arguments) into the system, and a_k into acc

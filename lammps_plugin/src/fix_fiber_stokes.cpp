@@ -1444,8 +1444,7 @@ void FixFiberStokes::respond(const int *group, int ng, bool moving)
   }
   if (ng == FiberChain::GROUP) FiberChain::Chain::apply_group<FiberChain::GROUP>(c, sg, fl, df, dtq, res, ok);
   else
-    for (int g = 0; g < ng; g++)
-      ok[g] = moving ? c[g]->velocities(sg[g], fl, res[g]) : c[g]->apply_linear(sg[g], df[g], dtq[g], res[g]);
+    for (int g = 0; g < ng; g++) FiberChain::Chain::apply_group<1>(&c[g], &sg[g], fl, &df[g], &dtq[g], &res[g], &ok[g]);
   for (int g = 0; g < ng; g++) {
     FiberWork &fw = work[group[g]];
     if (moving) {

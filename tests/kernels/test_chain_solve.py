@@ -245,6 +245,36 @@ def test_fibers_solved_together_get_what_each_gets_alone(moving):
         assert np.abs(alone).max() > 0.0
 
 
+def test_a_group_in_a_rotational_flow_turns_rigidly_with_the_fluid():
+    # u = Omega x x: every chain of the group, unloaded, turns with the fluid (omega = Omega,
+    # v = Omega x r), whatever its shape
+    n, m = 5, fibercore().fibercore_chain_group_size()
+    chains = [bent(n, 40 + k) for k in range(m)]
+    Om = np.array([-0.3, 0.7, 0.4])
+    G = np.array([[0, -Om[2], Om[1]], [Om[2], 0, -Om[0]], [-Om[1], Om[0], 0]])
+    vel = group(chains, np.zeros((m, n, 3)), np.zeros((m, n, 3)), G=G, dt=0.01)
+    for k, ch in enumerate(chains):
+        np.testing.assert_allclose(vel[k, :, 3:], np.tile(Om, (n, 1)), atol=1e-12)
+        np.testing.assert_allclose(vel[k, :, :3], np.cross(Om, ch.r), atol=1e-12)
+
+
+def test_a_group_answers_with_one_linear_symmetric_mobility():
+    # one chain four times in a group: its responses are linear in the loads, symmetric
+    # (u_i . M f_j = u_j . M f_i) and dissipative (f . M f > 0)
+    n, m = 5, fibercore().fibercore_chain_group_size()
+    ch = bent(n, 12)
+    rng = np.random.default_rng(13)
+    h = rng.normal(size=(n - 1, 3, 3))
+    ch.hess = np.einsum("kij,klj->kil", h, h)
+    loads = rng.normal(size=(m, n, 6))
+    loads[2] = loads[0] + 2 * loads[1]
+    out = group([ch] * m, loads[:, :, :3], loads[:, :, 3:], dt=0.02, moving=False)
+    scale = np.abs(out).max()
+    np.testing.assert_allclose(out[2], out[0] + 2 * out[1], atol=1e-12 * scale)
+    assert abs(np.sum(loads[0] * out[1]) - np.sum(loads[1] * out[0])) < 1e-12 * scale * np.abs(loads).max() * n
+    assert np.sum(loads[3] * out[3]) > 0.0
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_a_pinned_segment_alone_needs_the_grip_drive_force(seed):
     """One free segment pinned at d = s p moving at w, with loads f, t: the pin force
