@@ -13,9 +13,9 @@
    factorization.  For them the factors are also copied by columns (pack),
    which makes both sweeps of a solve runs of contiguous multiply-subtracts,
    done two at a time (axpy_minus), where the rows' dot products were a
-   serial chain; and systems of the same shape solve side by side
-   (solve_factored_group), which hides each sweep's chain of dependent
-   unknowns behind the others'.  Storage grows only. */
+   serial chain; and systems of the same shape factor and solve side by
+   side (factor_group, solve_factored_group), which hides each one's chain
+   of dependent steps behind the others'.  Storage grows only. */
 #ifndef FIBERLMP_BANDED_SOLVER_H
 #define FIBERLMP_BANDED_SOLVER_H
 
@@ -56,30 +56,22 @@ class BandedSystem {
   // LU factorization in place; false if a pivot vanishes (singular system)
   bool factor()
   {
-    packed = false;
-    for (int i = 0; i < n; i++) {
-      const int rlast = std::min(n - 1, i + kl), width = std::min(n - 1, i + kl + ku) - i;
-      int p = i;
-      double best = std::fabs(*row(i, i));
-      for (int r = i + 1; r <= rlast; r++)
-        if (std::fabs(*row(r, i)) > best) best = std::fabs(*row(r, i)), p = r;
-      if (!(best > 0.0)) return false;
-      piv[i] = p;
-      double *ri = row(i, i);
-      if (p != i) {
-        double *rp = row(p, i);
-        for (int t = 0; t <= width; t++) std::swap(ri[t], rp[t]);
-      }
-      const double inv = 1.0 / ri[0];
-      for (int r = i + 1; r <= rlast; r++) {
-        double *rr = row(r, i);
-        const double m = rr[0] * inv;
-        rr[0] = m;    // the multiplier, kept for later right-hand sides
-        if (m == 0.0) continue;
-        axpy_minus<2>(rr + 1, ri + 1, m, width);
-      }
-    }
-    return true;
+    BandedSystem *self = this;
+    bool ok;
+    factor_group<0, 0, 1>(&self, &ok);
+    return ok;
+  }
+
+  /* factor of G systems of the same size and band at once (ok[g]: its result),
+     as solve_factored_group interleaves their sweeps: each system gets the
+     operations of its own factorization in the same order.  KL, KU as there. */
+  template <int KL, int KU, int G> static void factor_group(BandedSystem *const *sys, bool *ok)
+  {
+#if defined(__x86_64__) && defined(__GNUC__)
+    static const bool avx = __builtin_cpu_supports("avx");
+    if (avx) return eliminate_avx<KL, KU, G>(sys, ok);
+#endif
+    eliminate<KL, KU, G, 2>(sys, ok);
   }
 
   /* solves the stored right-hand side (rhs_data) with the factors, in place:
@@ -123,7 +115,52 @@ class BandedSystem {
   {
     sweeps<KL, KU, G, 4>(sys);
   }
+  template <int KL, int KU, int G>
+  __attribute__((target("avx"))) static void eliminate_avx(BandedSystem *const *sys, bool *ok)
+  {
+    eliminate<KL, KU, G, 4>(sys, ok);
+  }
 #endif
+
+  // factor_group's elimination with partial pivoting, its row updates W entries at a time
+  template <int KL, int KU, int G, int W>
+  __attribute__((always_inline)) static inline void eliminate(BandedSystem *const *sys, bool *ok)
+  {
+    const int n = sys[0]->n, kl = KL ? KL : sys[0]->kl, ku = KL ? KU : sys[0]->ku;
+    for (int g = 0; g < G; g++) sys[g]->packed = false, ok[g] = true;
+    for (int i = 0; i < n; i++) {
+      const int rlast = std::min(n - 1, i + kl), width = std::min(n - 1, i + kl + ku) - i;
+      double *ri[G], inv[G];
+      for (int g = 0; g < G; g++) {
+        if (!ok[g]) continue;
+        BandedSystem &a = *sys[g];
+        int p = i;
+        double best = std::fabs(*a.row(i, i));
+        for (int r = i + 1; r <= rlast; r++)
+          if (std::fabs(*a.row(r, i)) > best) best = std::fabs(*a.row(r, i)), p = r;
+        if (!(best > 0.0)) {
+          ok[g] = false;
+          continue;
+        }
+        a.piv[i] = p;
+        ri[g] = a.row(i, i);
+        if (p != i) {
+          double *rp = a.row(p, i);
+          for (int t = 0; t <= width; t++) std::swap(ri[g][t], rp[t]);
+        }
+        inv[g] = 1.0 / ri[g][0];
+      }
+      for (int r = i + 1; r <= rlast; r++)
+        for (int g = 0; g < G; g++) {
+          if (!ok[g]) continue;
+          double *rr = sys[g]->row(r, i);
+          const double m = rr[0] * inv[g];
+          rr[0] = m;    // the multiplier, kept for later right-hand sides
+          if (m == 0.0) continue;
+          axpy_minus<W>(rr + 1, ri[g] + 1, m, width);
+        }
+    }
+  }
 
   // solve_factored_group's sweeps, their runs W entries at a time (axpy_minus)
   template <int KL, int KU, int G, int W>

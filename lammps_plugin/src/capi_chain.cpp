@@ -150,9 +150,12 @@ int fibercore_chain_group(int N, const double *r, const double *q, const double 
   for (int m = 0; m < NG; m++) {
     s[m] = segments(N, r + 3 * N * m, q + 4 * N * m, l + N * m, a + N * m, b + N * m, frozen + N * m,
                     f + 3 * N * m, t + 3 * N * m, eta, flow);
-    if (!chain[m].assemble(s[m].data(), N, hess + 9 * (N - 1) * m, dt)) return 0;
+    chain[m].build(s[m].data(), N, hess + 9 * (N - 1) * m, dt);
     cp[m] = &chain[m], sp[m] = s[m].data(), df[m] = f + 3 * N * m, dtq[m] = t + 3 * N * m, res[m] = out + 6 * N * m;
   }
+  FiberChain::Chain::factor_group<NG>(cp, ok);
+  for (int m = 0; m < NG; m++)
+    if (!ok[m]) return 0;
   FiberChain::Chain::apply_group<NG>(cp, sp, moving ? &flow : nullptr, df, dtq, res, ok);
   for (int m = 0; m < NG; m++)
     if (!ok[m]) return 0;

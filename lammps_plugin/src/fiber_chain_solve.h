@@ -99,7 +99,23 @@ class Chain {
      if singular. */
   bool assemble(const Segment *s, int N, const double *hess, double dt)
   {
+    build(s, N, hess, dt);
+    return factor();
+  }
+  // assemble in parts: the system of s (build), then its factors (factor, or
+  // factor_group for chains of the same length at once)
+  bool factor()
+  {
+    Chain *self = this;
+    bool ok;
+    factor_group<1>(&self, &ok);
+    return ok;
+  }
+  void build(const Segment *s, int N, const double *hess, double dt)
+  {
     n_seg = N;
+    plain = true;
+    for (int k = 0; k < N; k++) plain = plain && !s[k].frozen && !s[k].pinned && !s[k].stiff;
     mob.resize(9 * N);
     cpl.assign(9 * N, 0.0);
     turn.assign(9 * N, 0.0);
@@ -180,7 +196,13 @@ class Chain {
           if (!h.frozen) sys.at(o + BLOCK + r, o + BLOCK + c) += d, sys.at(o + BLOCK + r, o + c) -= d;
         }
     }
-    return sys.factor();
+  }
+  // ok[g]: chain c[g] is regular
+  template <int G> static void factor_group(Chain *const *c, bool *ok)
+  {
+    BandedSystem *sys[G];
+    for (int g = 0; g < G; g++) sys[g] = &c[g]->sys;
+    BandedSystem::factor_group<BAND, BAND, G>(sys, ok);
   }
 
   /* Velocities (v, omega: 6 per segment) of the assembled configuration
@@ -214,6 +236,7 @@ class Chain {
 
  private:
   int n_seg = 0;
+  bool plain = true;    // no segment frozen, pinned or stiff: load's linear loads skip s
   BandedSystem sys;
   std::vector<double> mob, acc;    // M_k (9 per segment), a_k (3 per segment)
   std::vector<double> cpl;         // C_k = M'_k K_vw,k (9 per segment; 0 without K)
@@ -293,6 +316,19 @@ class Chain {
     const int N = n_seg;
     acc.resize(3 * N);
     double *x = sys.rhs_data();
+    if (!flow && plain) {
+      // what the general case below does for free segments under loads alone
+      for (int k = 0; k < N; k++) {
+        const double *m = &mob[9 * k], *F = &df[3 * k];
+        for (int r = 0; r < 3; r++) {
+          acc[3 * k + r] = 0.0 + m[3 * r] * F[0] + m[3 * r + 1] * F[1] + m[3 * r + 2] * F[2];
+          x[BLOCK * k + r] = dtq[3 * k + r];
+        }
+      }
+      for (int k = 0; k + 1 < N; k++)
+        for (int r = 0; r < 3; r++) x[BLOCK * k + 3 + r] = acc[3 * k + r] - acc[3 * (k + 1) + r];
+      return;
+    }
     for (int k = 0; k < N; k++) {
       const Segment &g = s[k];
       const double *m = &mob[9 * k];
@@ -353,7 +389,7 @@ class Chain {
     const double *x = sys.rhs_data();
     if (flow) pinf.assign(3 * N, 0.0);
     bool finite = true;
-    for (int i = 0; i < sys.size() && finite; i++) finite = std::isfinite(x[i]);
+    for (int i = 0; i < sys.size(); i++) finite &= std::isfinite(x[i]);
     for (int k = 0; k < N; k++) {
       double dl[3];
       for (int c = 0; c < 3; c++)
@@ -415,7 +451,8 @@ class Step {
 
   bool solve(const Segment *s, int N, const double *hess, double dt, const Flow &flow, int order)
   {
-    if (!assemble(s, N, hess, dt) || !chain.velocities(s, &flow, now.data())) return false;
+    build(s, N, hess, dt);
+    if (!chain.factor() || !chain.velocities(s, &flow, now.data())) return false;
     if (order == 1) {
       first_order();
       return true;
@@ -433,14 +470,14 @@ class Step {
     return chain.assemble(mid.data(), N, hess, dt) && chain.velocities(mid.data(), &flow, vel.data());
   }
 
-  /* solve with order 1 in parts, for fibers whose velocities are solved in
-     groups (Chain::apply_group): assemble, then the velocities into now, then
-     first_order */
-  bool assemble(const Segment *s, int N, const double *hess, double dt)
+  /* solve with order 1 in parts, for fibers factored and solved in groups
+     (Chain::factor_group, Chain::apply_group): build, then the factors and the
+     velocities into now, then first_order */
+  void build(const Segment *s, int N, const double *hess, double dt)
   {
     now.resize(6 * N);
     vel.resize(6 * N);
-    return chain.assemble(s, N, hess, dt);
+    chain.build(s, N, hess, dt);
   }
   void first_order() { vel = now; }
 

@@ -620,6 +620,7 @@ void FixFiberStokes::final_integrate()
   }
   gather_steps += 1.0;
   gather_sent += gather.nsent();
+  gather_solved += static_cast<double>(fiber_mol.size());
   for (int i = 0; i < atom->nlocal; i++)
     for (int k = 0; k < 12; k++) move[i][k] = 0.0;
   solve_fibers();
@@ -833,9 +834,9 @@ bool FixFiberStokes::solve_one(FiberWork &fw, tagint mol, const int *slots)
     for (int c = 0; c < 9; c++) hess[9 * k + c] = implicit ? A[c / 3][c % 3] : 0.0;
   }
 
-  // with order 1 the velocities come in a group (respond)
-  if (!(order == 1 ? fw.step.assemble(seg.data(), N, hess.data(), dt)
-                   : fw.step.solve(seg.data(), N, hess.data(), dt, flow, order)))
+  // with order 1 the factors and velocities come in a group (respond)
+  if (order == 1) fw.step.build(seg.data(), N, hess.data(), dt);
+  else if (!fw.step.solve(seg.data(), N, hess.data(), dt, flow, order))
     blew_up(mol);
   return order == 1;
 }
@@ -1442,6 +1443,14 @@ void FixFiberStokes::respond(const int *group, int ng, bool moving)
     df[g] = moving ? nullptr : fw.load.data(), dtq[g] = moving ? nullptr : fw.load.data() + 3 * N;
     res[g] = moving ? fw.step.now.data() : fw.resp.data();
   }
+  // the first-order step's fibers are built (solve_one): their factors first
+  if (moving) {
+    if (ng == FiberChain::GROUP) FiberChain::Chain::factor_group<FiberChain::GROUP>(c, ok);
+    else
+      for (int g = 0; g < ng; g++) FiberChain::Chain::factor_group<1>(&c[g], &ok[g]);
+    for (int g = 0; g < ng; g++)
+      if (!ok[g]) blew_up(work[group[g]].mol);
+  }
   if (ng == FiberChain::GROUP) FiberChain::Chain::apply_group<FiberChain::GROUP>(c, sg, fl, df, dtq, res, ok);
   else
     for (int g = 0; g < ng; g++) FiberChain::Chain::apply_group<1>(&c[g], &sg[g], fl, &df[g], &dtq[g], &res[g], &ok[g]);
@@ -1583,16 +1592,18 @@ double FixFiberStokes::memory_usage()
 void FixFiberStokes::post_run()
 {
   const double steps = std::max(gather_steps, 1.0);
-  const double mine[3] = {gather.messages / steps, 8.0 * gather.doubles / steps, gather_sent / steps};
-  double sum[3], most[3];
-  MPI_Allreduce(mine, sum, 3, MPI_DOUBLE, MPI_SUM, world);
-  MPI_Allreduce(mine, most, 3, MPI_DOUBLE, MPI_MAX, world);
-  gather.messages = gather.doubles = gather_steps = gather_sent = 0.0;
+  const double mine[4] = {gather.messages / steps, 8.0 * gather.doubles / steps, gather_sent / steps,
+                          gather_solved / steps};
+  double sum[4], most[4];
+  MPI_Allreduce(mine, sum, 4, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(mine, most, 4, MPI_DOUBLE, MPI_MAX, world);
+  gather.messages = gather.doubles = gather_steps = gather_sent = gather_solved = 0.0;
   const int np = comm->nprocs;
   if (comm->me == 0 && np > 1)
     utils::logmesg(lmp, "fix fiber/stokes: fiber gather per step and rank: {:.4g} messages, {:.4g} bytes, "
-                   "{:.4g} segments sent to the ranks solving their fibers (max {:.4g}, {:.4g}, {:.4g})\n",
-                   sum[0] / np, sum[1] / np, sum[2] / np, most[0], most[1], most[2]);
+                   "{:.4g} segments sent to the ranks solving their fibers, {:.4g} fibers solved (max {:.4g}, "
+                   "{:.4g}, {:.4g}, {:.4g})\n",
+                   sum[0] / np, sum[1] / np, sum[2] / np, sum[3] / np, most[0], most[1], most[2], most[3]);
   if (comm->me == 0 && contact_implicit)
     utils::logmesg(lmp, "fix fiber/stokes: implicit contacts: {} of {} steps since the fix was defined fell back "
                    "to the linearly implicit step (frictional contacts stuck)\n", cg_fallbacks, cg_solves);

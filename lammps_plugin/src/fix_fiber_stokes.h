@@ -111,8 +111,9 @@ class FixFiberStokes : public Fix {
   // each fiber is solved by the owner of its first segment, which the owners of its
   // other segments send their data (fiber_gather.h): no fiber-length ghost shell
   FiberGather gather;
-  // steps solved and segments sent since the gather's statistics were reported (post_run)
-  double gather_steps = 0.0, gather_sent = 0.0;
+  // steps solved, segments sent and fibers solved since the gather's statistics were
+  // reported (post_run)
+  double gather_steps = 0.0, gather_sent = 0.0, gather_solved = 0.0;
   // the fibers solved here: IDs, and the slots of fiber w at fiber_first[w] ... [w + 1]
   std::vector<tagint> fiber_mol;
   std::vector<int> fiber_slots, fiber_first;
