@@ -29,15 +29,17 @@ r_p = 75, helical, mu_s = 20) and runs every case as an ``lmp`` subprocess
 - the dense state alone (``python benchmarks/bench_dense.py OUT --dense-state``,
   :func:`dense_state`): implicit contacts at 10x from the state at strain 5 (2500
   implicit steps, ``write_restart``) on 1 and 2 ranks, with the LAMMPS timing sections
-  per step and, where valgrind is installed, the instructions per step on one rank
-  (callgrind over the run loop): the cost figures that do not depend on the load of a
-  shared machine, to compare builds.
+  per step, on 2 ranks each rank's MPI calls counted and timed (``mpi_calls.c``
+  preloaded: where the second rank's time goes) and, where valgrind is installed, the
+  instructions per step on one rank (callgrind over the run loop): the cost figures that
+  do not depend on the load of a shared machine, to compare builds.
 """
 from __future__ import annotations
 
 import itertools
 import json
 import math
+import os
 import re
 import resource
 import shutil
@@ -153,24 +155,44 @@ def _parse_log(text: str) -> dict:
 
 
 def _lmp(folder: Path, name: str, cmds: list[str], ranks: int, wall_limit: float,
-         profile: bool = False) -> tuple[dict, float]:
+         profile: bool = False, mpi_calls: bool = False) -> tuple[dict, float]:
     """Runs the deck on `ranks` ranks; its parsed log and the CPU seconds of the child processes.
     With `profile` (and perf on the machine) the run is sampled by ``perf record`` at a low
-    rate and the log's result gets the functions' shares of the samples, all ranks together."""
+    rate and the log's result gets the functions' shares of the samples, all ranks together.
+    With `mpi_calls` (and mpicc) each rank's MPI calls are counted and timed
+    (``benchmarks/mpi_calls.c``): the result's ``mpi_calls``, per rank {call: [count, s]}."""
     deck, log = folder / f"{name}.in", folder / f"{name}.log"
     deck.write_text("\n".join([f"processors {ranks} 1 1", *cmds]) + "\n")
     perf = folder / f"{name}.perf"
     sampler = ["perf", "record", "-q", "-F", "199", "-o", str(perf), "--"] if profile and shutil.which("perf") else []
+    env = dict(os.environ)
+    wrapper = _mpi_calls_wrapper(folder) if mpi_calls else None
+    counts = folder / f"{name}.mpi"
+    if wrapper:
+        env.update(LD_PRELOAD=str(wrapper), PYFIBERLMP_MPI_CALLS=str(counts))
     c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     proc = subprocess.run([*sampler, str(BIN / "mpirun"), "-np", str(ranks), str(BIN / "lmp"), "-in", str(deck),
                            "-log", str(log), "-screen", "none", "-nocite"], cwd=folder, timeout=wall_limit,
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, env=env)
     c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     out = _parse_log(log.read_text() if log.exists() else "")
     if proc.returncode != 0 and not out["error"]:
         out["error"] = f"exit code {proc.returncode}: " + (proc.stderr.strip().splitlines() or [""])[-1][:200]
     out["profile"] = _perf_report(perf) if sampler and perf.exists() else []
+    if wrapper:
+        out["mpi_calls"] = [{c: [int(n), float(t)] for c, n, t in (ln.split() for ln in f.read_text().splitlines())}
+                            for f in sorted(folder.glob(f"{counts.name}.*"), key=lambda f: int(f.suffix[1:]))]
     return out, (c1.ru_utime + c1.ru_stime) - (c0.ru_utime + c0.ru_stime)
+
+
+def _mpi_calls_wrapper(folder: Path) -> Path | None:
+    """``benchmarks/mpi_calls.c`` built with this environment's mpicc into `folder` (None without one)."""
+    lib = folder / "libmpi_calls.so"
+    cc = BIN / "mpicc"
+    if not lib.exists() and cc.exists():
+        subprocess.run([str(cc), "-shared", "-fPIC", "-O2", "-o", str(lib), str(Path(__file__).with_name("mpi_calls.c"))],
+                       capture_output=True, timeout=300)
+    return lib if lib.exists() else None
 
 
 def _perf_report(perf: Path, top: int = 10) -> list[tuple[str, float]]:
@@ -739,14 +761,15 @@ def dense_state(outdir: Path, quick: bool = False, label: str = "") -> dict:
         for ranks in (1, 2):
             # the averages over the run (its length divides the restart's step: one window)
             log, _ = _lmp(folder, f"dense_{ranks}", again + _thermo(True, steps, running=True) + [f"run {steps}"],
-                          ranks, 7200)
+                          ranks, 7200, mpi_calls=ranks > 1)
             last = log["thermo"][-1] if log["thermo"] else []
             wall = log.get("loop_s", float("nan"))
             res[str(ranks)] = {"error": log["error"], "ms_per_step_wall": 1e3 * wall / steps,
                                "ms_per_step_cpu": 1e3 * wall * log.get("cpu_use", float("nan")) / steps,
                                "sections_ms_per_step": {k: 1e3 * v / steps for k, v in log["sections"].items()},
                                "krylov_per_step": last[2] if len(last) > 2 else None,
-                               "passes_per_step": last[3] if len(last) > 3 else None}
+                               "passes_per_step": last[3] if len(last) > 3 else None,
+                               "mpi_calls": log.get("mpi_calls", [])}
         ins = _instructions(folder, "dense_cg", again + [f"run {cg_steps}"])
         res["instructions_per_step"] = ins / cg_steps if ins else None
     (outdir / f"dense_state{'_' + label if label else ''}.json").write_text(json.dumps(res, indent=2, default=float))
@@ -769,6 +792,16 @@ def _dense_state_markdown(res: dict) -> list[str]:
         lines.append(f"| {ranks}{' (' + c['error'][:60] + ')' if c['error'] else ''} | {c['ms_per_step_wall']:.2f} | "
                      f"{c['ms_per_step_cpu']:.2f} | {its} | {passes} | " + " | ".join(
                          f"{c['sections_ms_per_step'].get(k, float('nan')):.2f}" for k in SECTIONS) + " |")
+    # where 2 ranks lose: each rank's MPI calls (its synchronizations) per step, the run's setup included
+    ranks = res["2"].get("mpi_calls", [])
+    lines += [""] if ranks else []
+    for rank, calls in enumerate(ranks):
+        busy = sorted(calls.items(), key=lambda kv: -kv[1][1])
+        lines.append(f"MPI calls of rank {rank} of 2, per step: "
+                     f"{sum(n for n, _ in calls.values()) / res['steps']:.1f} calls, "
+                     f"{1e3 * sum(t for _, t in calls.values()) / res['steps']:.3f} ms in them ("
+                     + ", ".join(f"{c} {n / res['steps']:.1f} x {1e6 * t / max(n, 1):.1f} us" for c, (n, t) in busy[:4]
+                                 if n) + ")")
     return lines
 
 
