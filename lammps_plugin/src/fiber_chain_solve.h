@@ -317,7 +317,7 @@ class Chain {
     acc.resize(3 * N);
     double *x = sys.rhs_data();
     if (!flow && plain) {
-      // what the general case below does for free segments under loads alone
+      // free segments under loads alone: what the general loop does for them, without reading s
       for (int k = 0; k < N; k++) {
         const double *m = &mob[9 * k], *F = &df[3 * k];
         for (int r = 0; r < 3; r++) {
@@ -325,59 +325,57 @@ class Chain {
           x[BLOCK * k + r] = dtq[3 * k + r];
         }
       }
-      for (int k = 0; k + 1 < N; k++)
-        for (int r = 0; r < 3; r++) x[BLOCK * k + 3 + r] = acc[3 * k + r] - acc[3 * (k + 1) + r];
-      return;
-    }
-    for (int k = 0; k < N; k++) {
-      const Segment &g = s[k];
-      const double *m = &mob[9 * k];
-      double F[3], T[3];
-      for (int c = 0; c < 3; c++) {
-        F[c] = flow ? g.f[c] + g.body[c] : df[3 * k + c];
-        T[c] = flow ? g.torque[c] : dtq[3 * k + c];
-      }
-      const bool pin = g.pinned && !g.frozen;
-      if (g.stiff && flow && !g.frozen && !pin) {
-        // a' = M' (Z_t u + F): M' is not Z_t^-1
-        const double pu = g.p[0] * g.u[0] + g.p[1] * g.u[1] + g.p[2] * g.u[2];
-        for (int c = 0; c < 3; c++) F[c] += g.zt_perp * g.u[c] + (g.zt_par - g.zt_perp) * pu * g.p[c];
-      }
-      const bool add_u = flow && !g.stiff;
-      for (int r = 0; r < 3; r++)
-        acc[3 * k + r] = g.frozen ? 0.0 : pin ? (flow ? g.pin_w[r] : 0.0)
-            : (add_u ? g.u[r] : 0.0) + m[3 * r] * F[0] + m[3 * r + 1] * F[1] + m[3 * r + 2] * F[2];
-      const int o = BLOCK * k;
-      if (g.frozen) {
-        for (int r = 0; r < 3; r++) x[o + r] = 0.0;
-      } else if (flow) {
-        double ep[3], y[3];
-        FiberMath::matvec(flow->E, g.p, ep);
-        FiberMath::cross(g.p, ep, y);
-        for (int r = 0; r < 3; r++) {
-          double zo = 0.0;
-          for (int c = 0; c < 3; c++)
-            zo += (g.zr_perp * (r == c) + (g.zr_par - g.zr_perp) * g.p[r] * g.p[c]) * flow->Om[c];
-          x[o + r] = zo + g.yh * y[r] + T[r];
+    } else {
+      for (int k = 0; k < N; k++) {
+        const Segment &g = s[k];
+        const double *m = &mob[9 * k];
+        double F[3], T[3];
+        for (int c = 0; c < 3; c++) {
+          F[c] = flow ? g.f[c] + g.body[c] : df[3 * k + c];
+          T[c] = flow ? g.torque[c] : dtq[3 * k + c];
         }
-      } else {
-        for (int r = 0; r < 3; r++) x[o + r] = T[r];
-      }
-      if (pin) {
-        // d x ((Z_t + K_vv) w - Z_t u - F)
-        double e[3], tq[3];
-        pin_load(g, flow != nullptr, F, e);
-        const double d[3] = {g.pin_s * g.p[0], g.pin_s * g.p[1], g.pin_s * g.p[2]};
-        FiberMath::cross(d, e, tq);
-        for (int r = 0; r < 3; r++) x[o + r] += tq[r];
-      }
-      if (g.stiff && !g.frozen)
+        const bool pin = g.pinned && !g.frozen;
+        if (g.stiff && flow && !g.frozen && !pin) {
+          // a' = M' (Z_t u + F): M' is not Z_t^-1
+          const double pu = g.p[0] * g.u[0] + g.p[1] * g.u[1] + g.p[2] * g.u[2];
+          for (int c = 0; c < 3; c++) F[c] += g.zt_perp * g.u[c] + (g.zt_par - g.zt_perp) * pu * g.p[c];
+        }
+        const bool add_u = flow && !g.stiff;
         for (int r = 0; r < 3; r++)
-          for (int c = 0; c < 3; c++) x[o + r] -= g.K[c][3 + r] * acc[3 * k + c];
+          acc[3 * k + r] = g.frozen ? 0.0 : pin ? (flow ? g.pin_w[r] : 0.0)
+              : (add_u ? g.u[r] : 0.0) + m[3 * r] * F[0] + m[3 * r + 1] * F[1] + m[3 * r + 2] * F[2];
+        const int o = BLOCK * k;
+        if (g.frozen) {
+          for (int r = 0; r < 3; r++) x[o + r] = 0.0;
+        } else if (flow) {
+          double ep[3], y[3];
+          FiberMath::matvec(flow->E, g.p, ep);
+          FiberMath::cross(g.p, ep, y);
+          for (int r = 0; r < 3; r++) {
+            double zo = 0.0;
+            for (int c = 0; c < 3; c++)
+              zo += (g.zr_perp * (r == c) + (g.zr_par - g.zr_perp) * g.p[r] * g.p[c]) * flow->Om[c];
+            x[o + r] = zo + g.yh * y[r] + T[r];
+          }
+        } else {
+          for (int r = 0; r < 3; r++) x[o + r] = T[r];
+        }
+        if (pin) {
+          // d x ((Z_t + K_vv) w - Z_t u - F)
+          double e[3], tq[3];
+          pin_load(g, flow != nullptr, F, e);
+          const double d[3] = {g.pin_s * g.p[0], g.pin_s * g.p[1], g.pin_s * g.p[2]};
+          FiberMath::cross(d, e, tq);
+          for (int r = 0; r < 3; r++) x[o + r] += tq[r];
+        }
+        if (g.stiff && !g.frozen)
+          for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++) x[o + r] -= g.K[c][3 + r] * acc[3 * k + c];
+      }
     }
     for (int k = 0; k + 1 < N; k++) {
       const int oj = BLOCK * k + 3;
-      const bool both = s[k].frozen && s[k + 1].frozen;
+      const bool both = !plain && s[k].frozen && s[k + 1].frozen;
       for (int r = 0; r < 3; r++) x[oj + r] = both ? 0.0 : acc[3 * k + r] - acc[3 * (k + 1) + r];
     }
   }

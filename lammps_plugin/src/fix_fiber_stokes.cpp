@@ -1447,7 +1447,7 @@ void FixFiberStokes::respond(const int *group, int ng, bool moving)
   if (moving) {
     if (ng == FiberChain::GROUP) FiberChain::Chain::factor_group<FiberChain::GROUP>(c, ok);
     else
-      for (int g = 0; g < ng; g++) FiberChain::Chain::factor_group<1>(&c[g], &ok[g]);
+      for (int g = 0; g < ng; g++) ok[g] = c[g]->factor();
     for (int g = 0; g < ng; g++)
       if (!ok[g]) blew_up(work[group[g]].mol);
   }
